@@ -14,14 +14,16 @@ add_library(rubble_core STATIC
   rubble/io/scenario_machine.cpp
   rubble/io/atomic_file.cpp
   rubble/feed/feeder.cpp
-  rubble/sim/scenario_run.cpp
+  rubble/study/scenario_run.cpp
   rubble/breakage/tavares.cpp
   rubble/breakage/breakage_model.cpp
+  rubble/breakage/fines_ledger.cpp
   rubble/geometry/stl.cpp
   rubble/geometry/motion.cpp
   rubble/neighbor/wall_index.cpp
   rubble/sim/parts.cpp
-  rubble/sim/machine.cpp
+  rubble/study/machine.cpp
+  rubble/study/study.cpp
   rubble/geometry/obj.cpp
   rubble/geometry/generators.cpp
   rubble/geometry/generator_table.cpp

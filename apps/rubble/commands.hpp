@@ -45,6 +45,17 @@ int check_scenario(const std::string& file, const std::vector<std::string>& sets
 /// `rubble psd`: sieve analysis, d50 and d80 of a product.csv.
 int psd_of_product(const std::string& file, double anchor);
 
+struct StudyCliOptions {
+  std::string file;
+  std::string profile = "full";
+  std::string out;
+  int cores = 0;
+  bool quiet = false;
+  bool report_only = false;
+};
+/// `rubble study`: 0 when every run completed, 1 if one failed, 130 when stopped.
+int run_study_file(const StudyCliOptions& o);
+
 /// Sets the OpenMP thread count (0 keeps the default); returns the count in use.
 int set_threads(int n);
 

@@ -8,7 +8,7 @@
 
 #include "commands.hpp"
 #include "rubble/io/scenario.hpp"
-#include "rubble/sim/scenario_run.hpp"
+#include "rubble/study/scenario_run.hpp"
 
 namespace rubble::app {
 

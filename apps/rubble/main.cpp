@@ -102,6 +102,15 @@ int main(int argc, char** argv) {
   b->add_option("--write", bench.write, "write the final state (id x y z radius) to this file");
   b->add_option("--dt", bench.dt, "time step [s] (the reference case uses 1e-5)")->check(CLI::PositiveNumber);
 
+  rubble::app::StudyCliOptions study;
+  auto* st = app.add_subcommand("study", "run a study file: variants x replicates as parallel runs, resumable, with a report");
+  st->add_option("file", study.file, "study file (YAML)")->required();
+  st->add_option("--profile", study.profile, "profile of the study file (default: full, the file as written)");
+  st->add_option("--out", study.out, "study folder (default rubble-out/<name>[-<profile>])");
+  st->add_option("--cores", study.cores, "core budget (default: the file's cores)")->check(CLI::PositiveNumber);
+  st->add_flag("--report-only", study.report_only, "run nothing; write the report of the runs that are there");
+  st->add_flag("--quiet", study.quiet, "no progress output");
+
   auto* m = app.add_subcommand("materials", "list the built-in material library (paper Tables 3-5)");
 
   CLI11_PARSE(app, argc, argv);
@@ -112,6 +121,7 @@ int main(int argc, char** argv) {
     if (d->parsed()) return rubble::app::run_demo(demo);
     if (b->parsed()) return rubble::app::run_bench(bench);
     if (m->parsed()) return list_materials();
+    if (st->parsed()) return rubble::app::run_study_file(study);
   } catch (const rubble::InputError& e) {
     spdlog::error("{}", e.what());
     return 2;

@@ -17,7 +17,7 @@
 #include "rubble/io/atomic_file.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/xyz_reader.hpp"
-#include "rubble/sim/scenario_run.hpp"
+#include "rubble/study/scenario_run.hpp"
 
 namespace rubble::app {
 
@@ -157,16 +157,25 @@ int check_scenario(const std::string& file, const std::vector<std::string>& sets
     const double duration = std::min(f.stop, sc.end) - f.start;
     double mass = f.rate > 0 ? f.rate * std::max(0.0, duration) : f.total_mass;
     if (f.total_mass > 0) mass = std::min(mass, f.total_mass);
-    double n = 0;
+    double n = 0, fines = 0;
     for (const auto& c : f.size_classes)
       for (const auto& [mat, frac] : f.lithology) {
+        if (fed_as_fines(sc, c, mat)) { // straight to the fines ledger: no particles
+          fines += mass * c.fraction * frac;
+          continue;
+        }
         const double m1 = sc.materials[sc.materials.id(mat)].density * std::numbers::pi / 6 * c.size * c.size * c.size;
         n += mass * c.fraction * frac / m1;
       }
-    double dmin = f.size_classes.front().size;
-    for (const auto& c : f.size_classes) dmin = std::min(dmin, c.size);
-    for (const auto& [mat, frac] : f.lithology) rayleigh_line(mat, dmin, fmt::format("feed '{}'", f.name));
-    fmt::print("  feed '{}': {:.4g} kg in {:.3g} s, about {:.0f} particles\n", f.name, mass, duration, n);
+    for (const auto& [mat, frac] : f.lithology) {
+      double dmin = 0;
+      for (const auto& c : f.size_classes)
+        if (!fed_as_fines(sc, c, mat) && (dmin == 0 || c.size < dmin)) dmin = c.size;
+      if (dmin > 0) rayleigh_line(mat, dmin, fmt::format("feed '{}'", f.name));
+    }
+    fmt::print("  feed '{}': {:.4g} kg in {:.3g} s, about {:.0f} particles", f.name, mass, duration, n);
+    if (fines > 0) fmt::print("; {:.4g} kg below the resolved size go to the fines ledger", fines);
+    fmt::print("\n");
     fed_particles += n;
   }
   const double steps = std::round(sc.end / sc.dt);

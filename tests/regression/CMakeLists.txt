@@ -25,3 +25,8 @@ add_dependencies(test_regression rubble)
 gtest_discover_tests(test_regression
   DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS regression ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE" TIMEOUT 300)
+
+# The study report (scripts/study_report.py) on a synthetic study folder with known numbers:
+# Table 7 means and spreads, the section 3.3 stabilisation time, relative mass, kWh/t.
+add_test(NAME StudyReport.SyntheticStudy COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/regression/test_study_report.py)
+set_tests_properties(StudyReport.SyntheticStudy PROPERTIES LABELS regression TIMEOUT 120)

@@ -30,7 +30,7 @@
 #include <fmt/format.h>
 
 #include "rubble/io/scenario.hpp"
-#include "rubble/sim/scenario_run.hpp"
+#include "rubble/study/scenario_run.hpp"
 
 namespace rubble::regression {
 namespace {

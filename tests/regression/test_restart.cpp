@@ -108,7 +108,7 @@ TEST(Restart, CorruptTruncatedAndForeignFilesAreRefused) {
   flip_mid[bytes.size() / 2] = static_cast<char>(flip_mid[bytes.size() / 2] ^ 0x10);
   flip_crc[bytes.size() - 1] = static_cast<char>(flip_crc[bytes.size() - 1] ^ 0x01);
   magic[0] = 'X';
-  format[8] = 2;
+  format[8] = 3;
   const std::vector<Bad> cases = {
       {"flipped payload byte", flip_mid, ": checkpoint is corrupt (checksum mismatch)"},
       {"flipped checksum byte", flip_crc, ": checkpoint is corrupt (checksum mismatch)"},
@@ -117,7 +117,7 @@ TEST(Restart, CorruptTruncatedAndForeignFilesAreRefused) {
       {"header only", bytes.substr(0, 10), ": not a rubble checkpoint"},
       {"empty", "", ": not a rubble checkpoint"},
       {"bad magic", magic, ": not a rubble checkpoint"},
-      {"other format", format, ": checkpoint format 2 is not supported by this rubble (format 1)"},
+      {"other format", format, ": checkpoint format 3 is not supported by this rubble (format 2)"},
   };
   // the run folder holds a good checkpoint; a refused restart must leave it alone
   const std::string out = dir.file("src");

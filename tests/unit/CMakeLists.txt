@@ -86,3 +86,11 @@ target_compile_options(test_tavares PRIVATE -Wall -Wextra)
 gtest_discover_tests(test_tavares
   DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 120)
+
+# The fines ledger (src/rubble/breakage/fines_ledger.*): the PSD of the mass below the cut.
+add_executable(test_fines_ledger test_fines_ledger.cpp)
+target_link_libraries(test_fines_ledger PRIVATE rubble_core GTest::gtest_main)
+target_compile_options(test_fines_ledger PRIVATE -Wall -Wextra)
+gtest_discover_tests(test_fines_ledger
+  DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 120)

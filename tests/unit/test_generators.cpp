@@ -30,7 +30,7 @@
 #include "rubble/geometry/obj.hpp"
 #include "rubble/geometry/stl.hpp"
 #include "rubble/io/scenario.hpp"
-#include "rubble/sim/scenario_run.hpp"
+#include "rubble/study/scenario_run.hpp"
 
 namespace {
 
@@ -156,6 +156,8 @@ TEST(Generators, ClosedSolidsAreClosedAndOpenOnesAreNot) {
       {"grate", grate({0.02, 0.05, 0.6, 0.035, 5})},
       {"rotor", rotor({0.4, 0.03, 4, 0.15, 0.3, 0.02, 4})},
       {"hammer", hammer(0.3, 0.1, 0.04, 0.03)},
+      {"single-sided hammer", single_sided_hammer(0.3, 0.1, 0.04, 0.03, 0.6, 0.09, -1)},
+      {"single-sided hammer, +y face", single_sided_hammer(0.3, 0.1, 0.04, 0.03, 0.6, 0.09, 1)},
   };
   for (const auto& [name, m] : closed) {
     EXPECT_TRUE(is_closed(m, 0.0)) << name;
@@ -232,6 +234,24 @@ TEST(MassProperties, CylinderIsTheExactPolygonPrism) {
   const double factor = 1000 / (2 * kPi) * std::sin(2 * kPi / 1000);
   EXPECT_LT(rel(v1000, kPi * r * r * len * factor), kRound);
   EXPECT_NEAR(1 - factor, std::pow(2 * kPi / 1000, 2) / 6, 1e-10);
+}
+
+TEST(MassProperties, SingleSidedHammerKeepsItsFractionAndLeansToItsFace) {
+  // the paper's redesign: 60 % of the mass; an L-shaped section = neck rectangle + face band
+  const double L = 0.28, W = 0.16, T = 0.12, e = 0.05, neck = 0.1, keep = 0.6, rho = 7800;
+  const double band = (keep * L - neck) * W / (L - neck); // neck W + (L - neck) band = keep L W
+  const double a1 = neck * W, a2 = (L - neck) * band;
+  const double cx = (a1 * (neck / 2 - e) + a2 * ((neck + L) / 2 - e)) / (a1 + a2);
+  const double cy = (a1 * 0 + a2 * (-W / 2 + band / 2)) / (a1 + a2); // band on the -y face
+  for (int face : {-1, 1}) {
+    const MassProperties p = mass_properties(single_sided_hammer(L, W, T, e, keep, neck, face), rho);
+    EXPECT_LT(rel(p.mass, keep * rho * L * W * T), kRound) << face;
+    EXPECT_LT(rel(p.centroid.x, cx), kRound) << face;
+    EXPECT_LT(rel(p.centroid.y, face * -cy), kRound) << face; // mirrored for the +y face
+    EXPECT_LT(std::fabs(p.centroid.z), kRound * L) << face;
+  }
+  // a neck too long for the mass: the band would have to be negative
+  EXPECT_EQ(parameter_of([] { single_sided_hammer(0.28, 0.16, 0.12, 0.05, 0.3, 0.2, -1); }), "keep");
 }
 
 TEST(MassProperties, HammerAboutThePinByTheParallelAxisTheorem) {
@@ -501,7 +521,7 @@ TEST(GeneratorTable, GenerateFillsDefaultsAndChecksNamesAndKinds) {
   EXPECT_EQ(j.triangles[0][0].x, 0.015); // the moving jaw's bottom edge at +gap/2
   EXPECT_EQ(error_of([] { generate("cone", {}); }),
             "unknown generator 'cone' (box, plate, cylinder, pouring_stand, gate, grate, slotted_plate, rotor, hammer, "
-            "jaw_plate)");
+            "single_sided_hammer, jaw_plate)");
   EXPECT_EQ(error_of([] { generate("hammer", GeneratorArgs{}.set("lenght", 0.3)); }),
             "hammer: unknown parameter 'lenght' (parameters of hammer: length, width, thickness, pin_offset)");
   EXPECT_EQ(error_of([] { generate("hammer", GeneratorArgs{}.set("length", 3LL)); }),

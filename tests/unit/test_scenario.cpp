@@ -26,7 +26,7 @@
 
 #include "rubble/core/error.hpp"
 #include "rubble/io/scenario.hpp"
-#include "rubble/sim/scenario_run.hpp"
+#include "rubble/study/scenario_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace rubble;

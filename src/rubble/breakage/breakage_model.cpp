@@ -14,7 +14,8 @@ constexpr std::uint64_t kFractureStream = 0xB4EA0001ull;
 constexpr double kUndrawn = -1.0; // fracture energy not drawn yet
 } // namespace
 
-TavaresBreakage::TavaresBreakage(BreakageSettings settings, Simulation& sim) : set_(std::move(settings)) {
+TavaresBreakage::TavaresBreakage(BreakageSettings settings, Simulation& sim)
+    : set_(std::move(settings)), ledger_(set_.fines_anchor) {
   ParticleStore& ps = sim.particles();
   f_fracture = ps.add_state_field("fracture_energy", kUndrawn);
   f_fracture0 = ps.add_state_field("fracture_energy_initial", kUndrawn);
@@ -72,7 +73,7 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
     // a fragment does not break again during the global damping time: it was born inside
     // its mother's contacts (with the mother's overlap, hence a far larger specific energy at
     // its smaller size) and the collision that made it is accounted for by the mother's t10
-    if (sim.time() - ps.state(f_birth)[i] < P.global_damping_time) {
+    if (sim.time() - ps.state(f_birth)[i] < (set_.rebreak_after >= 0 ? set_.rebreak_after : P.global_damping_time)) {
       peak[i] = 0;
       continue;
     }
@@ -128,13 +129,17 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
       ps.state(f_family)[j] = static_cast<double>(mother);
       ps.state(f_birth)[j] = sim.time();
     }
-    if (prog.fines_mass > 0) fines_.push_back({prog.fines_diameter, prog.fines_mass, mat, 0});
+    if (prog.fines_mass > 0)
+      ledger_.add_curve(breakage::ProgenyCurve(P, t10), d, prog.fines_ceiling, prog.fines_mass, prog.fines_diameter);
     totals_.fines_mass += prog.fines_mass;
+    const auto g = static_cast<std::size_t>(gen);
+    if (by_generation_.size() <= g) by_generation_.resize(g + 1, 0);
+    by_generation_[g]++;
     totals_.breakage_events++;
     totals_.progeny += prog.diameters.size();
     totals_.breakage_energy += breaking_energy[q];
     if (set_.log_events)
-      events_.push_back({sim.time(), mother, mat, 0, d, breaking_energy[q], e_spec, t10,
+      events_.push_back({sim.time(), mother, mat, static_cast<std::uint32_t>(gen), d, breaking_energy[q], e_spec, t10,
                          static_cast<std::uint32_t>(prog.diameters.size()), 0, prog.fines_mass});
     sim.remove_particle(i);
   }
@@ -144,13 +149,21 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
 void TavaresBreakage::save(BinaryWriter& w) const {
   w.put(totals_);
   w.put_vec(events_);
-  w.put_vec(fines_);
+  ledger_.save(w);
+  w.put_vec(by_generation_);
+}
+
+void TavaresBreakage::add_feed_fines(double diameter, double mass) {
+  if (!(mass > 0)) return;
+  ledger_.add_at(diameter, mass);
+  totals_.fines_mass += mass;
 }
 
 void TavaresBreakage::load(BinaryReader& r) {
   totals_ = r.get<BreakageTotals>();
   events_ = r.get_vec<BreakageEvent>();
-  fines_ = r.get_vec<FinesEntry>();
+  ledger_.load(r);
+  by_generation_ = r.get_vec<std::uint64_t>();
 }
 
 } // namespace rubble

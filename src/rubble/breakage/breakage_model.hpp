@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "rubble/breakage/fines_ledger.hpp"
 #include "rubble/breakage/tavares.hpp"
 #include "rubble/sim/simulation.hpp"
 
@@ -38,13 +39,17 @@ struct BreakageSettings {
   double min_fragment = 0;     ///< smallest resolved fragment [m]; 0: each material's d_min
   std::uint64_t seed = 1;
   bool log_events = false;     ///< keep every event for breakage.csv
+  double fines_anchor = 1e-3;  ///< the sieve anchor of the analysis: the fines ledger's bins nest in its classes [m]
+  /// Age [s] after which a fragment may break again; < 0: each material's global damping
+  /// time (Table 6: 0.5 s), the default. docs/breakage.md, "Re-breakage of young fragments".
+  double rebreak_after = -1;
 };
 
 struct BreakageEvent {
   double time = 0;
   ParticleId mother = 0;
   MaterialId material = 0;
-  std::uint32_t pad_ = 0;     ///< explicit, so checkpoints hold no indeterminate bytes
+  std::uint32_t generation = 0; ///< of the mother (0: fed or initial)
   double diameter = 0;        ///< mother [m]
   double energy = 0;          ///< collision energy [J]
   double specific_energy = 0; ///< [J/kg]
@@ -60,14 +65,6 @@ struct BreakageTotals {
   std::uint64_t progeny = 0;
   double fines_mass = 0;      ///< [kg], held outside the particle system
   double breakage_energy = 0; ///< sum of the collision energies that broke particles [J]
-};
-
-/// Mass of fines by representative size, for the size distributions.
-struct FinesEntry {
-  double diameter = 0;
-  double mass = 0;
-  MaterialId material = 0;
-  std::uint32_t pad_ = 0;
 };
 
 /// Where the hook's wall time goes, for the benchmark figures (summary.json `breakage`). Not
@@ -90,7 +87,12 @@ public:
 
   [[nodiscard]] const BreakageTotals& totals() const { return totals_; }
   [[nodiscard]] const std::vector<BreakageEvent>& events() const { return events_; }
-  [[nodiscard]] const std::vector<FinesEntry>& fines() const { return fines_; }
+  /// Mass below the resolved size as a size distribution (feed fines included).
+  [[nodiscard]] const FinesLedger& fines() const { return ledger_; }
+  /// Breakage events by the mother's generation (index 0: fed or initial particles).
+  [[nodiscard]] const std::vector<std::uint64_t>& events_by_generation() const { return by_generation_; }
+  /// Feed below the resolved size goes straight to the ledger at its class size, mass exact.
+  void add_feed_fines(double diameter, double mass);
   [[nodiscard]] const BreakageTiming& timing() const { return timing_; }
   void save(BinaryWriter& w) const;
   void load(BinaryReader& r);
@@ -107,7 +109,8 @@ private:
   BreakageTotals totals_;
   BreakageTiming timing_;
   std::vector<BreakageEvent> events_;
-  std::vector<FinesEntry> fines_;
+  FinesLedger ledger_;
+  std::vector<std::uint64_t> by_generation_;
 };
 
 } // namespace rubble

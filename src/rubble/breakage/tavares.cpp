@@ -404,6 +404,7 @@ Progeny sample_progeny(const TavaresParams& p, double D, double M, double rho, d
     const double Pstop = curve.passing(c_stop);
     out.fines_diameter = Pstop > 0 ? D * curve.size_at(0.5 * Pstop)
                                    : std::min(D, std::cbrt(6.0 * out.fines_mass / (rho * kPi)));
+    out.fines_ceiling = Pstop > 0 ? D * c_stop : 0.0;
   }
   std::sort(out.diameters.begin(), out.diameters.end(), std::greater<>());
   return out;

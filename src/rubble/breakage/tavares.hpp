@@ -257,6 +257,10 @@ struct Progeny {
   /// remainder rule or rounding made fines), the diameter of one sphere of the fines' mass,
   /// at most d_mother. 0 when there are no fines.
   double fines_diameter = 0;
+  /// The size [m] below which the fines follow the progeny curve (where fragment generation
+  /// stopped); 0 when the curve has no mass there and the fines are one lump at
+  /// fines_diameter. The fines ledger spreads the fines along the curve below it.
+  double fines_ceiling = 0;
 };
 
 /// Replaces a mother of diameter D [m] and mass M [kg] by fragments of density rho

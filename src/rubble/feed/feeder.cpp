@@ -115,6 +115,13 @@ FeedEventReport Feeder::update(Simulation& sim, double t) {
       const double m = lith_density_[l] * std::numbers::pi / 6.0 * sc.size * sc.size * sc.size;
       double& fed = st_.fed_mass[c * nl + l];
       const double want = target * sc.fraction * spec_.lithology[l].second;
+      if (is_fines(c, l)) { // below the resolution: straight to the fines ledger, mass exact
+        if (std::isfinite(want) && want > fed) {
+          rep.fines.push_back({sc.size, want - fed, lith_mat_[l]});
+          fed = want;
+        }
+        continue;
+      }
       while (want - fed >= 0.5 * m) {
         bool ok = false;
         for (int a = 0; a < spec_.max_attempts && !ok; ++a) {

@@ -32,7 +32,15 @@ struct FeederState {
   std::uint64_t short_events = 0; ///< events at which the region could not take what was owed
 };
 
+/// Feed mass below the resolved size, handed to the fines ledger instead of being placed.
+struct FeedFines {
+  double diameter = 0; ///< the class size [m]
+  double mass = 0;     ///< [kg]
+  MaterialId material = 0;
+};
+
 struct FeedEventReport {
+  std::vector<FeedFines> fines; ///< what went to the fines ledger in this event
   std::size_t placed = 0;
   double placed_mass = 0;
   double owed_mass = 0; ///< still owed after the event (> 0: region too full)
@@ -47,6 +55,13 @@ public:
   [[nodiscard]] const FeedSpec& spec() const { return spec_; }
   FeederState& state() { return st_; }
   const FeederState& state() const { return st_; }
+  /// Classes (class-major, per lithology) fed as fines: their owed mass is reported in
+  /// FeedEventReport::fines, counted as fed, and not placed. Set before the first update.
+  void set_fines_classes(std::vector<char> by_class_lithology) { fines_ = std::move(by_class_lithology); }
+  [[nodiscard]] bool is_fines(std::size_t c, std::size_t l) const {
+    return !fines_.empty() && fines_[c * spec_.lithology.size() + l] != 0;
+  }
+  [[nodiscard]] MaterialId lithology_material(std::size_t l) const { return lith_mat_[l]; }
   /// Mass the feed will have given by time t if space allows [kg].
   [[nodiscard]] double target_mass(double t) const;
 
@@ -56,6 +71,7 @@ private:
   std::uint64_t seed_;
   std::vector<MaterialId> lith_mat_;
   std::vector<double> lith_density_;
+  std::vector<char> fines_;
   FeederState st_;
 };
 

@@ -161,6 +161,19 @@ const std::vector<Entry>& entries() {
          P("thickness", K::Length, kRequired, "along z (the pin axis)"),
          P("pin_offset", K::Length, kRequired, "distance of the pin centre from the blade's end, in (0, length)")}},
        [](const Resolved& a) { return hammer(a.num("length"), a.num("width"), a.num("thickness"), a.num("pin_offset")); }},
+      {{"single_sided_hammer",
+        "Single-sided hammer (paper section 3.3): the hammer outline, full width near the pin and along the striking "
+        "face, the trailing side of the outer part cut away to keep a given fraction of the volume.",
+        {P("length", K::Length, kRequired, "along x"), P("width", K::Length, kRequired, "along y"),
+         P("thickness", K::Length, kRequired, "along z (the pin axis)"),
+         P("pin_offset", K::Length, kRequired, "distance of the pin centre from the blade's end, in (0, length)"),
+         P("keep", K::Number, 0.6, "volume (mass) kept, of the full cuboid, in (0, 1)"),
+         P("neck", K::Length, kRequired, "length from the blade's end kept at full width (the mounting ring)"),
+         P("face", K::String, std::string("-y"), "the striking face, which leads in the rotor's turn", {"+y", "-y"})}},
+       [](const Resolved& a) {
+         return single_sided_hammer(a.num("length"), a.num("width"), a.num("thickness"), a.num("pin_offset"),
+                                    a.num("keep"), a.num("neck"), a.word("face") == "+y" ? 1 : -1);
+       }},
       {{"jaw_plate", "Working face of one jaw: origin at the middle of the outlet, z up, y along the width; fixed jaw "
                      "on -x, moving jaw on +x, normals into the chamber.",
         {P("height", K::Length, kRequired, "vertical extent of the face"), P("width", K::Length, kRequired, "along y"),
@@ -205,6 +218,7 @@ const char* param_kind_name(ParamKind k) {
   switch (k) {
   case K::Length: return "length";
   case K::Angle: return "angle";
+  case K::Number: return "number";
   case K::Count: return "count";
   case K::Boolean: return "boolean";
   case K::String: return "string";
@@ -217,6 +231,7 @@ const char* param_kind_name(ParamKind k) {
 bool holds_kind(ParamKind k, const ParamValue& v) {
   switch (k) {
   case K::Length:
+  case K::Number:
   case K::Angle: return std::holds_alternative<double>(v);
   case K::Count: return std::holds_alternative<long long>(v);
   case K::Boolean: return std::holds_alternative<bool>(v);
@@ -232,6 +247,7 @@ std::string format_param_value(ParamKind k, const ParamValue& v) {
   switch (k) {
   case K::Length: return fmt::format("{} m", std::get<double>(v));
   case K::Angle: return fmt::format("{} rad", std::get<double>(v));
+  case K::Number: return fmt::format("{}", std::get<double>(v));
   case K::Count: return fmt::format("{}", std::get<long long>(v));
   case K::Boolean: return std::get<bool>(v) ? "true" : "false";
   case K::String: return std::get<std::string>(v);

@@ -18,6 +18,7 @@ namespace rubble {
 enum class ParamKind {
   Length,     ///< double [m]
   Angle,      ///< double [rad]
+  Number,     ///< double, dimensionless ("60 %" works)
   Count,      ///< long long
   Boolean,    ///< bool
   String,     ///< std::string

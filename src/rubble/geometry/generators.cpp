@@ -1,6 +1,7 @@
 #include "rubble/geometry/generators.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -326,6 +327,39 @@ TriangleMesh hammer(double length, double width, double thickness, double pin_of
                                                    "the blade", pin_offset, length));
   TriangleMesh m;
   cuboid(m, {-pin_offset, -0.5 * width, -0.5 * thickness}, {length - pin_offset, 0.5 * width, 0.5 * thickness});
+  return m;
+}
+
+TriangleMesh single_sided_hammer(double length, double width, double thickness, double pin_offset, double keep,
+                                 double neck, int face) {
+  (void)hammer(length, width, thickness, pin_offset); // the same checks
+  if (!(keep > 0 && keep < 1)) throw ParameterError("keep", fmt::format("single_sided_hammer: keep = {} must lie in (0, 1)", keep));
+  if (!(neck > 0 && neck < length))
+    throw ParameterError("neck", fmt::format("single_sided_hammer: neck = {} m must lie in (0, length = {} m)", neck, length));
+  // band depth b over the outer length (length - neck): neck w + (length - neck) b = keep length w
+  const double outer = length - neck;
+  const double band = (keep * length - neck) * width / outer;
+  if (!(band > 0 && band < width))
+    throw ParameterError("keep", fmt::format("single_sided_hammer: keep = {} with neck = {} m needs a striking band of {} m, "
+                                             "outside (0, width = {} m); shorten the neck or raise keep",
+                                             keep, neck, band, width));
+  const double x0 = -pin_offset, xk = neck - pin_offset, x1 = length - pin_offset, h = 0.5 * width;
+  // counter-clockwise outline with the band on the -y face; mirrored in y for the +y face
+  // (the mirror reverses the winding, so the faces are flipped back at the end)
+  const double yc = -h + band; // trailing edge of the band
+  const std::array<std::array<double, 2>, 6> P = {{{x0, -h}, {x1, -h}, {x1, yc}, {xk, yc}, {xk, h}, {x0, h}}};
+  const double sy = face > 0 ? -1.0 : 1.0, zt = 0.5 * thickness;
+  auto at = [&](int k, double z) { return Vec3{P[static_cast<std::size_t>(k)][0], sy * P[static_cast<std::size_t>(k)][1], z}; };
+  TriangleMesh m;
+  // top and bottom: a fan from the reflex vertex (3), which sees every other vertex
+  for (int k = 4; k < 4 + 4; ++k) {
+    const int a = k % 6, b = (k + 1) % 6;
+    if (a == 3 || b == 3) continue;
+    m.triangles.push_back({at(3, zt), at(a, zt), at(b, zt)});
+    m.triangles.push_back({at(3, -zt), at(b, -zt), at(a, -zt)});
+  }
+  for (int k = 0; k < 6; ++k) quad(m, at(k, -zt), at((k + 1) % 6, -zt), at((k + 1) % 6, zt), at(k, zt));
+  if (sy < 0) flip(m);
   return m;
 }
 

@@ -151,6 +151,17 @@ std::vector<Vec3> rotor_pin_positions(const RotorParams& p);
 /// (0, length).
 TriangleMesh hammer(double length, double width, double thickness, double pin_offset);
 
+/// Single-sided hammer (the paper's section 3.3 redesign): the hammer() outline with full
+/// width only near the pin and along the striking face; over the outer part the trailing
+/// side is cut away so that the blade keeps `keep` of the cuboid's volume (0.6: "the
+/// remaining mass was 60 % of the initial mass"). Cross-section in x-y (extruded along z):
+/// full width for x in [-pin_offset, neck - pin_offset], then only the band of the striking
+/// face (`face` = +1: the +y face, -1: the -y face) out to the tip, its depth solved from
+/// `keep`. Closed and outward like hammer(). Throws ParameterError when `keep` cannot be
+/// reached with that neck (the band would be wider than the blade or empty).
+TriangleMesh single_sided_hammer(double length, double width, double thickness, double pin_offset, double keep,
+                                 double neck, int face);
+
 enum class JawSide { Fixed, Moving };
 
 /// One jaw of a jaw crusher.

@@ -115,6 +115,7 @@ ParamValue read_parameter(const YNode& v, const ParamDef& d) {
   switch (d.kind) {
   case ParamKind::Length: return v.quantity(Dimension::Length);
   case ParamKind::Angle: return v.quantity(Dimension::Angle);
+  case ParamKind::Number: return v.quantity(Dimension::Dimensionless);
   case ParamKind::Count: return v.integer();
   case ParamKind::Boolean: return v.boolean();
   case ParamKind::String: return v.str();
@@ -319,13 +320,21 @@ SinkSpec read_sink(const YNode& k, const Scenario& s) {
 }
 
 BreakageSpec read_breakage(const YNode& b, const Scenario& s) {
-  b.allow_keys({"model", "materials", "min_fragment", "log"});
+  b.allow_keys({"model", "materials", "min_fragment", "log", "rebreak_after"});
   BreakageSpec out;
   out.enabled = true;
   if (auto m = b.get("model"); m && m->str() != "tavares") m->fail(fmt::format("unknown breakage model '{}' (tavares)", m->str()));
   out.min_fragment = b.quantity("min_fragment", Dimension::Length, 0.0);
   if (out.min_fragment < 0) b.at("min_fragment").fail("min_fragment must be >= 0");
   if (auto l = b.get("log")) out.log = l->boolean();
+  if (auto rb = b.get("rebreak_after")) {
+    if (rb->is_scalar() && rb->str() == "damping_time") {
+      out.rebreak_after = -1;
+    } else {
+      out.rebreak_after = b.quantity("rebreak_after", Dimension::Time, -1.0);
+      if (!(out.rebreak_after >= 0)) rb->fail("rebreak_after must be a time >= 0, or 'damping_time'");
+    }
+  }
   const YNode mats = b.at("materials");
   for (const auto& name : mats.keys()) {
     const YNode e = mats.at(name);
@@ -392,6 +401,17 @@ BreakageSpec read_breakage(const YNode& b, const Scenario& s) {
 }
 
 } // namespace
+
+double resolved_size(const Scenario& sc, const std::string& material) {
+  if (!sc.breakage.enabled) return 0;
+  for (const auto& [name, p] : sc.breakage.materials)
+    if (name == material) return sc.breakage.min_fragment > 0 ? sc.breakage.min_fragment : p.d_min;
+  return 0;
+}
+
+bool fed_as_fines(const Scenario& sc, const SizeClass& c, const std::string& material) {
+  return c.size < resolved_size(sc, material);
+}
 
 void load_material_library(const std::string& path, MaterialTable& table) {
   const YNode root = YNode::load_file(path);

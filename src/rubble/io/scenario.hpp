@@ -113,6 +113,9 @@ struct BreakageSpec {
   std::vector<std::pair<std::string, breakage::TavaresParams>> materials; ///< breakable materials
   double min_fragment = 0; ///< smallest resolved fragment [m]; 0: each material's d_min
   bool log = false;        ///< breakage.csv with every event
+  /// Age [s] after which a fragment may break again; < 0 (default): the global damping time
+  /// of its material (Table 6: 0.5 s). docs/breakage.md, "Re-breakage of young fragments".
+  double rebreak_after = -1;
 };
 
 struct Scenario {
@@ -134,6 +137,15 @@ struct Scenario {
   AnalysisSpec analysis;
   BreakageSpec breakage;
 };
+
+/// The smallest resolved size of a material under the scenario's breakage [m]: min_fragment,
+/// or the material's d_min; 0 without breakage or for an unbreakable material.
+double resolved_size(const Scenario& sc, const std::string& material);
+
+/// Whether a feed class of a lithology is fed as fines: with breakage, a class whose size is
+/// below the resolved size goes to the fines ledger at its size and is never a particle (so
+/// neither the Rayleigh check nor the cost counts it). One rule for `run` and `check`.
+bool fed_as_fines(const Scenario& sc, const SizeClass& c, const std::string& material);
 
 /// Reads and validates a scenario. `overrides` are `path.to.key=value` strings applied to the
 /// file's tree before validation. Throws InputError naming file, line, column, key path and

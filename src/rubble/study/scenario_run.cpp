@@ -1,4 +1,4 @@
-#include "rubble/sim/scenario_run.hpp"
+#include "rubble/study/scenario_run.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -24,7 +24,7 @@
 #include "rubble/io/binary_io.hpp"
 #include "rubble/io/vtk_writer.hpp"
 #include "rubble/io/xyz_reader.hpp"
-#include "rubble/sim/machine.hpp"
+#include "rubble/study/machine.hpp"
 
 namespace rubble {
 
@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMagic[8] = {'R', 'U', 'B', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kFormat = 1;
+constexpr std::uint32_t kFormat = 2; // 2: fines ledger as a size distribution, events by generation
 
 std::string fmt_eta(double s) {
   const auto v = static_cast<long>(std::max(0.0, s) + 0.5);
@@ -74,12 +74,15 @@ void ScenarioRun::build() {
     }
   }
   for (const auto& f : sc_.feed)
-    for (const auto& c : f.size_classes) smallest(0.5 * c.size);
+    for (const auto& c : f.size_classes)
+      for (const auto& [mat, frac] : f.lithology)
+        if (!fed_as_fines(sc_, c, mat)) smallest(0.5 * c.size);
   // the time step must also suit particles that only arrive later through a feed
   if (!sc_.force_dt)
     for (const auto& f : sc_.feed)
       for (const auto& [mat, frac] : f.lithology)
         for (const auto& c : f.size_classes) {
+          if (fed_as_fines(sc_, c, mat)) continue; // never a particle
           const double tr = rayleigh_time(0.5 * c.size, sc_.materials[sc_.materials.id(mat)]);
           if (sc_.dt > 0.4 * tr)
             throw InputError(fmt::format("{}: time step {:.4g} s exceeds 40 % of the Rayleigh time {:.4g} s of {} "
@@ -104,13 +107,27 @@ void ScenarioRun::build() {
     bs.min_fragment = sc_.breakage.min_fragment;
     bs.seed = sc_.seed;
     bs.log_events = sc_.breakage.log;
+    bs.fines_anchor = sc_.analysis.sieve_anchor;
+    bs.rebreak_after = sc_.breakage.rebreak_after;
     breakage_ = std::make_unique<TavaresBreakage>(bs, *sim_);
     sim_->set_step_hook(breakage_.get());
     check_fragment_time_step();
   }
   const ParticleStore& ps = sim_->particles();
   for (std::size_t i = 0; i < ps.size(); ++i) initial_mass_ += ps.mass()[i];
-  for (std::size_t k = 0; k < sc_.feed.size(); ++k) feeders_.emplace_back(sc_.feed[k], k, sc_.seed, sc_.materials);
+  for (std::size_t k = 0; k < sc_.feed.size(); ++k) {
+    feeders_.emplace_back(sc_.feed[k], k, sc_.seed, sc_.materials);
+    // with breakage, feed below the resolved size of its lithology is fines from the start:
+    // it goes to the fines ledger at its class size (docs/breakage.md, "Fines")
+    if (!breakage_) continue;
+    Feeder& f = feeders_.back();
+    const std::size_t nl = f.spec().lithology.size();
+    std::vector<char> fines(f.spec().size_classes.size() * nl, 0);
+    for (std::size_t c = 0; c < f.spec().size_classes.size(); ++c)
+      for (std::size_t l = 0; l < nl; ++l)
+        fines[c * nl + l] = fed_as_fines(sc_, f.spec().size_classes[c], f.spec().lithology[l].first) ? 1 : 0;
+    f.set_fines_classes(std::move(fines));
+  }
   sink_mass_.assign(sc_.sinks.size(), 0.0);
 }
 
@@ -287,10 +304,10 @@ void ScenarioRun::write_tables() const {
                       r.sink >= 0 ? sc_.sinks[static_cast<std::size_t>(r.sink)].name : std::string("domain"));
   write_file_atomic(path("product.csv"), pr);
   if (breakage_ && sc_.breakage.log) {
-    std::string bc = "time_s,mother_id,material,mother_diameter_m,collision_energy_J,specific_energy_J_per_kg,t10,"
+    std::string bc = "time_s,mother_id,material,generation,mother_diameter_m,collision_energy_J,specific_energy_J_per_kg,t10,"
                      "progeny,fines_mass_kg\n";
     for (const auto& e : breakage_->events())
-      bc += fmt::format("{},{},{},{},{},{},{},{},{}\n", csv_num(e.time), e.mother, sc_.materials[e.material].name,
+      bc += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", csv_num(e.time), e.mother, sc_.materials[e.material].name, e.generation,
                         csv_num(e.diameter), csv_num(e.energy), csv_num(e.specific_energy), csv_num(e.t10), e.progeny,
                         csv_num(e.fines_mass));
     write_file_atomic(path("breakage.csv"), bc);
@@ -513,6 +530,7 @@ RunResult ScenarioRun::run() {
     const double t = sim_->time();
     for (auto& f : feeders_) {
       const FeedEventReport rep = f.update(*sim_, t);
+      for (const FeedFines& ff : rep.fines) breakage_->add_feed_fines(ff.diameter, ff.mass);
       if (rep.owed_mass > 0 && f.state().short_events > warned_short_ && !opt_.quiet) {
         // one warning per 100 short events keeps a long run's log readable
         if (warned_short_ == 0 || f.state().short_events >= warned_short_ + 100) {
@@ -598,12 +616,12 @@ void ScenarioRun::write_final(double wall_s, bool completed, double particle_ste
       pd.push_back(r.diameter);
       pm.push_back(r.mass);
     }
-  // fines (below the resolved size) would pass any grate: they count in the product's finest
-  // classes at their representative size
+  // fines (below the resolved size) would pass any grate: they count in the product with the
+  // size distribution of the fines ledger (progeny curves below the cut, feed fines at their size)
   if (breakage_)
-    for (const auto& f : breakage_->fines()) {
-      pd.push_back(f.diameter);
-      pm.push_back(f.mass);
+    for (const auto& [d, m] : breakage_->fines().bins()) {
+      pd.push_back(d);
+      pm.push_back(m);
     }
   const ParticleStore& ps = sim_->particles();
   for (std::size_t i = 0; i < ps.size(); ++i)
@@ -662,6 +680,11 @@ void ScenarioRun::write_final(double wall_s, bool completed, double particle_ste
     summary["breakage"]["share_of_step_time"] =
         wall_s > 0 ? (bt.hook_s + rebuild_after_breakage_s_) / wall_s : 0.0;
     summary["breakage"]["steps_with_replacement"] = bt.steps_with_replacement;
+    json gens = json::array();
+    const auto& bg = breakage_->events_by_generation();
+    for (std::size_t g = 0; g < bg.size(); ++g) gens.push_back({{"generation", g}, {"events", bg[g]}});
+    summary["breakage"]["by_generation"] = gens;
+    summary["breakage"]["rebreak_after_s"] = sc_.breakage.rebreak_after;
   }
   std::vector<double> sieves;
   if (dmax > 0) sieves = analysis::sqrt2_sieve_series(dmin, dmax, sc_.analysis.sieve_anchor);

@@ -1,4 +1,4 @@
-#include "rubble/sim/machine.hpp"
+#include "rubble/study/machine.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,38 @@
+// `rubble study`: a study file's runs as parallel processes, resumable, and its report.
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "rubble/study/study.hpp"
+
+namespace rubble::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::atomic<bool> g_study_stop{false};
+extern "C" void on_study_signal(int) { g_study_stop.store(true); }
+} // namespace
+
+int run_study_file(const StudyCliOptions& o) {
+  const study::StudySpec spec = study::load_study(o.file, o.profile);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the rubble program (/proc/self/exe)");
+  study::StudyOptions so;
+  so.out = o.out;
+  so.exe = exe.string();
+  so.report_script = (exe.parent_path() / "rubble_study_report.py").string();
+  so.cores = o.cores;
+  so.quiet = o.quiet;
+  so.report_only = o.report_only;
+  so.stop = &g_study_stop;
+  std::signal(SIGINT, on_study_signal);
+  std::signal(SIGTERM, on_study_signal);
+  return study::run_study(spec, so);
+}
+
+} // namespace rubble::app
