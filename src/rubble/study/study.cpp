@@ -52,6 +52,8 @@ json to_json(const YAML::Node& n, const fs::path& base, const std::string& key =
     if (s == "true") return true;
     if (s == "false") return false;
     char* end = nullptr;
+    const long long i = std::strtoll(s.c_str(), &end, 10);
+    if (!s.empty() && end == s.c_str() + s.size()) return i;
     const double v = std::strtod(s.c_str(), &end);
     if (!s.empty() && end == s.c_str() + s.size()) return v;
   }
@@ -109,6 +111,11 @@ StudySpec load_study(const std::string& path, const std::string& profile) {
     if (!fs::exists(sc.file)) e.at("file").fail(fmt::format("scenario file '{}' does not exist", sc.file));
     if (auto st = e.get("set")) sc.set = string_list(*st);
     sc.cost = e.quantity("cost", Dimension::Dimensionless, 0.0);
+    try {
+      sc.seed = load_scenario(sc.file).seed;
+    } catch (const InputError& err) {
+      throw InputError(fmt::format("{}: scenario '{}': {}", path, name, err.what()));
+    }
     if (sc.cost < 0) e.at("cost").fail("cost must be >= 0");
     s.scenarios.push_back(sc);
   }
@@ -155,7 +162,7 @@ StudySpec load_study(const std::string& path, const std::string& profile) {
     }
     if (auto sd = v.get("seed")) {
       const long long x = sd->integer();
-      if (x < 0) sd->fail("seed must be >= 0");
+      if (x < 1) sd->fail("seed must be >= 1");
       sv.seed = static_cast<std::uint64_t>(x);
     }
     if (prof.max_replicates > 0) sv.replicates = std::min(sv.replicates, prof.max_replicates);
@@ -196,7 +203,7 @@ std::vector<PlannedRun> plan_runs(const StudySpec& spec) {
       r.scenario = v.scenario;
       r.scenario_file = sc->file;
       r.replicate = k;
-      r.seed = v.seed + static_cast<std::uint64_t>(k - 1);
+      r.seed = (v.seed > 0 ? v.seed : sc->seed) + static_cast<std::uint64_t>(k - 1);
       r.set = sc->set;
       r.set.insert(r.set.end(), v.set.begin(), v.set.end());
       out.push_back(std::move(r));

@@ -17,7 +17,8 @@
 ///       quick: {replicates: 1, variants: [..], set: {crusher: [..]}}
 ///     report: {...}            # handed to scripts/study_report.py as JSON
 ///
-/// Runs are planned as (variant, replicate); replicate k uses seed + k - 1, the same seeds in
+/// Runs are planned as (variant, replicate); replicate k uses seed + k - 1 (seed: the variant's,
+/// else the scenario file's), the same seeds in
 /// every variant (common random numbers: the variants see the same feed sequence, so their
 /// difference is not masked by seed noise). Each run is `rubble run` in its own process,
 /// in `OUT/runs/<variant>-r<k>/`, with its command recorded in `run.json`: a run whose
@@ -38,13 +39,14 @@ struct StudyScenario {
   std::string file;             ///< absolute or relative to the current directory
   std::vector<std::string> set; ///< overrides of every run of this scenario
   double cost = 0;              ///< relative cost of one run (ordering, ETA); 0: its step count
+  std::uint64_t seed = 1;       ///< the scenario file's seed
 };
 
 struct StudyVariant {
   std::string name, label, scenario;
   std::vector<std::string> set;
   int replicates = 1;
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 0; ///< first replicate's seed; 0: the scenario's own
 };
 
 struct StudyProfile {
