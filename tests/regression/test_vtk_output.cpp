@@ -223,7 +223,7 @@ TEST(VtkOutput, ExtraFieldsAskedForAreWritten) {
   const Vtu v = read_vtu(out + "/particles_000000.vtu");
   if (!v.components.count("force"))
     GTEST_SKIP() << "BUG: output.fields is validated (src/rubble/io/scenario.cpp, 'unknown field') but never used: "
-                    "ScenarioRun::write_frame (src/rubble/sim/scenario_run.cpp) calls write_particles_vtu without "
+                    "ScenarioRun::write_frame (src/rubble/study/scenario_run.cpp) calls write_particles_vtu without "
                     "extra arrays, so 'force' (and 'state') never reach the .vtu. Fix: build a VtkArray per asked "
                     "field (force: 3 components from ps.f()) and pass them as `extra`.";
   EXPECT_EQ(v.components.at("force"), 3);

@@ -358,6 +358,11 @@ void write_manifest(const StudySpec& spec, const std::vector<RunState>& runs, co
 pid_t launch(const std::string& exe, const std::vector<std::string>& args, const fs::path& log) {
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   if (fd < 0) throw std::runtime_error(fmt::format("{}: cannot open the run log", log.string()));
+  // the log starts each launch with its command, so a reader sees how the run was started
+  std::string line = "$ " + exe;
+  for (const auto& a : args) line += a.find(' ') == std::string::npos ? " " + a : " '" + a + "'";
+  line += "\n";
+  if (::write(fd, line.data(), line.size()) < 0) { /* a log line is not worth failing the run for */ }
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fd);
@@ -503,7 +508,9 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
         if (r.status == Status::Running) {
           const double f = progress_from_log(tail_text(out / r.plan.dir / "log.txt", 4096));
           if (f >= 0) {
-            if (r.progress0 < 0) r.progress0 = f;
+            // progress made in this session: from 0 for a fresh run, from the first line
+            // seen for one continued from its checkpoint
+            if (r.progress0 < 0) r.progress0 = r.restart ? f : 0.0;
             r.progress = f;
           }
           ++n_run;

@@ -1,0 +1,222 @@
+// `rubble study` end to end: the shipped study's quick profile from scenario to report, resume
+// after an interruption (bit-identical to an uninterrupted run), bad study files refused with
+// exit 2 before anything is written, and the plant feed of the shipped crusher against Table 7.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "regression_support.hpp"
+#include "rubble/analysis/size_distribution.hpp"
+#include "rubble/io/scenario.hpp"
+
+namespace rubble::regression {
+namespace {
+
+const std::string kStudy = kSource + "/studies/doroszuk-krol-2022/study.yaml";
+
+/// Mass balance of one run folder with breakage: initial + fed = in system + through sinks +
+/// left the domain + fines, in summary.json (17 digits: 1e-9 of the input is ample room for the
+/// ~1e-15 round-off of the sums) and in every timeseries row (10 printed digits on each of
+/// five non-negative terms: at most 0.5e-9 each of the input, so 3e-9 of it).
+void expect_balance_with_fines(const std::string& dir) {
+  const auto s = read_json(dir + "/summary.json");
+  const auto& mb = s.at("mass_balance_kg");
+  const double in = mb.at("initial").get<double>() + mb.at("fed").get<double>();
+  ASSERT_GT(in, 0.0) << dir;
+  const double out = mb.at("in_system").get<double>() + mb.at("through_sinks").get<double>() +
+                     mb.at("left_domain").get<double>() + mb.at("fines").get<double>();
+  EXPECT_LT(std::fabs(in - out), 1e-9 * in) << dir;
+  const Csv ts = read_csv(dir + "/timeseries.csv");
+  ASSERT_FALSE(ts.rows.empty());
+  const double initial = mb.at("initial").get<double>();
+  for (std::size_t r = 0; r < ts.rows.size(); ++r) {
+    const double lhs = initial + ts.num(r, "mass_fed_kg");
+    const double rhs = ts.num(r, "mass_system_kg") + ts.num(r, "mass_sinks_kg") + ts.num(r, "mass_lost_kg") +
+                       ts.num(r, "fines_mass_kg");
+    EXPECT_LE(std::fabs(lhs - rhs), 3e-9 * std::max(in, 1e-12)) << dir << " row " << r;
+  }
+}
+
+TEST(Study, QuickProfileRunsThePipelineToTheReport) {
+  TempDir dir;
+  const std::string out = dir.file("study");
+  const std::vector<std::string> args{"study", kStudy, "--profile", "quick", "--out", out, "--quiet"};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  const auto manifest = read_json(out + "/study.json");
+  ASSERT_EQ(manifest.at("profile"), "quick");
+  std::vector<double> d50, d80;
+  std::size_t runs = 0;
+  for (const auto& run : manifest.at("runs")) {
+    ++runs;
+    EXPECT_EQ(run.at("status"), "done") << run.at("id");
+    const std::string rd = out + "/" + run.at("dir").get<std::string>();
+    expect_balance_with_fines(rd);
+    if (run.at("variant") == "reference") {
+      const auto s = read_json(rd + "/summary.json");
+      d50.push_back(1e3 * s.at("product").at("d50_m").get<double>());
+      d80.push_back(1e3 * s.at("product").at("d80_m").get<double>());
+    }
+  }
+  // the quick profile: 2 jaw batches, reference and single-sided twice, 4 single variants
+  EXPECT_EQ(runs, 10u);
+  ASSERT_EQ(d50.size(), 2u);
+  for (const char* f : {"report.md", "report.html", "figures.csv", "summary.csv", "table7.csv", "mass.csv",
+                        "psd_1.png", "psd_2.png", "mass.png", "relative_mass.png", "tornado.png", "power.png"})
+    EXPECT_TRUE(fs::exists(out + "/report/" + f)) << f;
+  // Table 7: the paper's rows as given, rubble's mean and sample sd of the reference runs
+  const Csv t7 = read_csv(out + "/report/table7.csv");
+  ASSERT_EQ(t7.header, (std::vector<std::string>{"source", "d50_mm", "d80_mm", "degree50", "degree80"}));
+  ASSERT_EQ(t7.rows.size(), 4u);
+  EXPECT_EQ(t7.str(0, "source"), "plant");
+  EXPECT_EQ(t7.num(0, "d50_mm"), 7.1);
+  EXPECT_EQ(t7.num(0, "degree80"), 8.61);
+  EXPECT_EQ(t7.str(1, "source"), "edem");
+  EXPECT_EQ(t7.num(1, "d80_mm"), 20.5);
+  EXPECT_EQ(t7.str(2, "source"), "rubble");
+  EXPECT_EQ(t7.str(3, "source"), "rubble_sd");
+  const double mean50 = 0.5 * (d50[0] + d50[1]), sd50 = std::fabs(d50[0] - d50[1]) / std::sqrt(2.0);
+  EXPECT_NEAR(t7.num(2, "d50_mm"), mean50, 1e-9 * mean50);
+  EXPECT_NEAR(t7.num(2, "d80_mm"), 0.5 * (d80[0] + d80[1]), 1e-9 * d80[0]);
+  EXPECT_NEAR(t7.num(3, "d50_mm"), sd50, 1e-9 * mean50);
+  // the HTML stands alone
+  const std::string html = read_bytes(out + "/report/report.html");
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+}
+
+/// A small study of the settling box: two variants, checkpoints every 0.02 s.
+std::string small_study(const TempDir& dir, const std::string& end) {
+  return dir.write("small.yaml", fmt::format(R"(name: small
+cores: 2
+scenarios:
+  box: {{file: {}/examples/settling-box.yaml,
+         set: ["time.end={}", "output.plots=false", "output.vtk=false", "output.every=0.02 s",
+               "output.checkpoint_every=0.02 s"]}}
+variants:
+  - {{name: a, scenario: box}}
+  - {{name: b, scenario: box, set: ["feed.0.rate=30 t/h"]}}
+)",
+                                             kSource, end));
+}
+
+TEST(Study, ResumesAfterAStopAndEndsAsIfNeverStopped) {
+  TempDir dir;
+  const std::string study = small_study(dir, "0.16 s");
+  const std::string out = dir.file("s");
+  // reference: the run of variant a straight through, as the study would start it
+  const std::vector<std::string> ref{"run", kSource + "/examples/settling-box.yaml", "--out", dir.file("ref"),
+                                     "--seed", "1", "--threads", "1", "--quiet",
+                                     "--set", "time.end=0.16 s", "--set", "output.plots=false",
+                                     "--set", "output.vtk=false", "--set", "output.every=0.02 s",
+                                     "--set", "output.checkpoint_every=0.02 s"};
+  ASSERT_EQ(run(dir, ref).code, 0);
+  // the study, stopped by SIGTERM once variant a has written a checkpoint
+  const pid_t pid = spawn({"study", study, "--out", out}, dir.file("study1.log"));
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(out + "/runs/a-r1/checkpoint.rbk") &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(fs::exists(out + "/runs/a-r1/checkpoint.rbk"));
+  ::kill(pid, SIGTERM);
+  const int code = wait_code(pid);
+  const std::string log1 = read_bytes(dir.file("study1.log"));
+  ASSERT_EQ(code, 130) << log1;
+  const auto m1 = read_json(out + "/study.json");
+  EXPECT_EQ(m1.at("runs").at(0).at("status"), "interrupted") << log1;
+  // resumed: the interrupted run continues from its checkpoint and ends bit for bit as the
+  // uninterrupted one (the engine's restarts are exact)
+  const Result r2 = run(dir, {"study", study, "--out", out});
+  ASSERT_EQ(r2.code, 0) << r2.output;
+  EXPECT_NE(read_bytes(out + "/runs/a-r1/log.txt").find("--restart"), std::string::npos)
+      << "the resumed run did not start from its checkpoint";
+  EXPECT_EQ(read_bytes(out + "/runs/a-r1/timeseries.csv"), read_bytes(dir.file("ref/timeseries.csv")));
+  EXPECT_EQ(read_bytes(out + "/runs/a-r1/product.csv"), read_bytes(dir.file("ref/product.csv")));
+  // a third time there is nothing to do: no run starts, the run folders are untouched
+  const std::string before = read_bytes(out + "/runs/b-r1/run.json");
+  const Result r3 = run(dir, {"study", study, "--out", out});
+  ASSERT_EQ(r3.code, 0) << r3.output;
+  EXPECT_NE(r3.output.find("2 runs, 2 done already"), std::string::npos) << r3.output;
+  EXPECT_EQ(read_bytes(out + "/runs/b-r1/run.json"), before);
+  // a changed study starts the changed run again (its folder no longer matches)
+  const std::string changed = small_study(dir, "0.04 s");
+  const Result r4 = run(dir, {"study", changed, "--out", out});
+  ASSERT_EQ(r4.code, 0) << r4.output;
+  EXPECT_NE(r4.output.find("2 runs, 0 done already"), std::string::npos) << r4.output;
+  EXPECT_NEAR(read_json(out + "/runs/a-r1/summary.json").at("time_s").get<double>(), 0.04, 1e-12);
+}
+
+TEST(Study, BadStudyFilesExit2NamingFileLineAndKeyAndWriteNothing) {
+  TempDir dir;
+  struct Case {
+    const char* name;
+    std::string text;
+    std::vector<std::string> words; ///< the message must contain each
+  };
+  const std::string box = kSource + "/examples/settling-box.yaml";
+  const std::vector<Case> cases = {
+      {"unknown top-level key", "name: s\nscenarios: {b: {file: " + box + "}}\nvariants: [{name: a, scenario: b}]\ncore: 2\n",
+       {"bad.yaml:4", "core"}},
+      {"variant of an unknown scenario", "name: s\nscenarios: {b: {file: " + box + "}}\nvariants:\n  - {name: a, scenario: c}\n",
+       {"bad.yaml:4", "scenario", "'c' is not one of the study's scenarios"}},
+      {"override of a key that does not exist",
+       "name: s\nscenarios: {b: {file: " + box + "}}\nvariants:\n  - {name: a, scenario: b, set: [\"feed.0.rat=3 t/h\"]}\n",
+       {"variant 'a'", "feed.0.rat=3 t/h", "rat"}},
+      {"a scenario file that is missing", "name: s\nscenarios: {b: {file: nothere.yaml}}\nvariants: [{name: a, scenario: b}]\n",
+       {"bad.yaml:2", "nothere.yaml", "does not exist"}},
+      {"no cores", "name: s\ncores: 0\nscenarios: {b: {file: " + box + "}}\nvariants: [{name: a, scenario: b}]\n",
+       {"bad.yaml:2", "cores", "0"}},
+      {"a variant twice",
+       "name: s\nscenarios: {b: {file: " + box + "}}\nvariants: [{name: a, scenario: b}, {name: a, scenario: b}]\n",
+       {"bad.yaml:3", "variant 'a' is given twice"}},
+      {"zero replicates", "name: s\nscenarios: {b: {file: " + box + "}}\nvariants:\n  - {name: a, scenario: b, replicates: 0}\n",
+       {"bad.yaml:4", "replicates", "0"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string f = dir.write("bad.yaml", c.text);
+    const std::string out = dir.file("out");
+    const Result r = run(dir, {"study", f, "--out", out});
+    EXPECT_EQ(r.code, 2) << r.output;
+    for (const auto& w : c.words) EXPECT_NE(r.output.find(w), std::string::npos) << "'" << w << "' in: " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << "a refused study wrote its folder";
+  }
+  // a profile the file does not define
+  const Result r = run(dir, {"study", kStudy, "--profile", "fast", "--out", dir.file("out")});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("profile 'fast' is not defined (profiles: full, quick)"), std::string::npos) << r.output;
+}
+
+TEST(Study, PlantFeedOfTheShippedCrusherGivesTable7Within2Percent) {
+  // Table 7: the plant's feed has D50 = 109.3 mm and D80 = 223.8 mm. The shipped crusher's
+  // classes, each at its mean size as the paper feeds them, analysed as rubble analyses every
+  // feed (sqrt(2) sieves through 1 mm, log-linear interpolation), give them within 2 %.
+  const Scenario sc = load_scenario(kSource + "/studies/doroszuk-krol-2022/makrum-40-80.yaml");
+  ASSERT_EQ(sc.feed.size(), 1u);
+  std::vector<double> d, m;
+  double fines = 0, top = 0;
+  for (const auto& c : sc.feed[0].size_classes) {
+    d.push_back(c.size);
+    m.push_back(c.fraction);
+    if (c.upper <= 0.010 + 1e-12) fines += c.fraction;
+    top = std::max(top, c.upper);
+  }
+  EXPECT_NEAR(fines, 0.082, 1e-12); // 8.2 % in one 0-10 mm class ...
+  EXPECT_EQ(sc.feed[0].size_classes.front().size, 0.005); // ... fed at 5 mm
+  EXPECT_EQ(top, 0.3);              // top size 300 mm
+  const auto sieves = analysis::sqrt2_sieve_series(*std::min_element(d.begin(), d.end()),
+                                                   *std::max_element(d.begin(), d.end()), 1e-3);
+  const auto psd = analysis::mass_psd(d, m, sieves);
+  EXPECT_NEAR(analysis::passing_size(psd, 0.5), 0.1093, 0.02 * 0.1093);
+  EXPECT_NEAR(analysis::passing_size(psd, 0.8), 0.2238, 0.02 * 0.2238);
+}
+
+} // namespace
+} // namespace rubble::regression
