@@ -31,6 +31,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(Boost 1.74 REQUIRED) # Boost.Math: incomplete beta, erf (header-only)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED) # libtinyobjloader-dev: OBJ mesh import
+find_package(NLopt CONFIG REQUIRED) # libnlopt-dev: the optimisers of `rubble calibrate`
 if(RUBBLE_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()

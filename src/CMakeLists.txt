@@ -18,12 +18,15 @@ add_library(rubble_core STATIC
   rubble/breakage/tavares.cpp
   rubble/breakage/breakage_model.cpp
   rubble/breakage/fines_ledger.cpp
+  rubble/analysis/measurements.cpp
   rubble/geometry/stl.cpp
   rubble/geometry/motion.cpp
   rubble/neighbor/wall_index.cpp
   rubble/sim/parts.cpp
   rubble/study/machine.cpp
   rubble/study/study.cpp
+  rubble/study/process.cpp
+  rubble/study/calibrate.cpp
   rubble/geometry/obj.cpp
   rubble/geometry/generators.cpp
   rubble/geometry/generator_table.cpp
@@ -31,7 +34,8 @@ add_library(rubble_core STATIC
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(rubble_core PUBLIC fmt::fmt yaml-cpp Boost::headers PRIVATE ZLIB::ZLIB
-  tinyobjloader::tinyobjloader_double) # OBJ import, double coordinates (TINYOBJLOADER_USE_DOUBLE)
+  tinyobjloader::tinyobjloader_double # OBJ import, double coordinates (TINYOBJLOADER_USE_DOUBLE)
+  NLopt::nlopt) # rubble calibrate: BOBYQA, Nelder-Mead, COBYLA
 # -fno-math-errno: sqrt compiles to one instruction (no errno branch); rubble never reads errno
 # after math calls. No -ffast-math: results must not depend on reassociation.
 target_compile_options(rubble_core PRIVATE -Wall -Wextra -Wpedantic -fno-math-errno)

@@ -6,3 +6,4 @@ target_compile_options(rubble PRIVATE -Wall -Wextra)
 # the plotting script lives next to the program so `rubble run` finds it
 configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_run.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/rubble_plot.py COPYONLY)
 configure_file(${PROJECT_SOURCE_DIR}/scripts/study_report.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/rubble_study_report.py COPYONLY)
+configure_file(${PROJECT_SOURCE_DIR}/scripts/calibration_plot.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/rubble_calibration_plot.py COPYONLY)

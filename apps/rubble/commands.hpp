@@ -56,6 +56,16 @@ struct StudyCliOptions {
 /// `rubble study`: 0 when every run completed, 1 if one failed, 130 when stopped.
 int run_study_file(const StudyCliOptions& o);
 
+struct CalibrateCliOptions {
+  std::string file;
+  std::string profile = "full";
+  std::string out;
+  int cores = 0;
+  bool quiet = false;
+};
+/// `rubble calibrate`: 0 on success, 1 if a run failed, 130 when stopped.
+int run_calibrate_file(const CalibrateCliOptions& o);
+
 /// Sets the OpenMP thread count (0 keeps the default); returns the count in use.
 int set_threads(int n);
 

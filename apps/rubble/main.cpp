@@ -111,6 +111,14 @@ int main(int argc, char** argv) {
   st->add_flag("--report-only", study.report_only, "run nothing; write the report of the runs that are there");
   st->add_flag("--quiet", study.quiet, "no progress output");
 
+  rubble::app::CalibrateCliOptions cal;
+  auto* ca = app.add_subcommand("calibrate", "fit stand parameters to measured targets (NLopt or a grid), resumable");
+  ca->add_option("file", cal.file, "calibration file (YAML)")->required();
+  ca->add_option("--profile", cal.profile, "profile of the calibration file (default: full)");
+  ca->add_option("--out", cal.out, "folder (default rubble-out/<name>[-<profile>])");
+  ca->add_option("--cores", cal.cores, "core budget (default: the file's cores)")->check(CLI::PositiveNumber);
+  ca->add_flag("--quiet", cal.quiet, "no progress output");
+
   auto* m = app.add_subcommand("materials", "list the built-in material library (paper Tables 3-5)");
 
   CLI11_PARSE(app, argc, argv);
@@ -122,6 +130,7 @@ int main(int argc, char** argv) {
     if (b->parsed()) return rubble::app::run_bench(bench);
     if (m->parsed()) return list_materials();
     if (st->parsed()) return rubble::app::run_study_file(study);
+    if (ca->parsed()) return rubble::app::run_calibrate_file(cal);
   } catch (const rubble::InputError& e) {
     spdlog::error("{}", e.what());
     return 2;

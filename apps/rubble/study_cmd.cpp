@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "rubble/study/calibrate.hpp"
 #include "rubble/study/study.hpp"
 
 namespace rubble::app {
@@ -33,6 +34,23 @@ int run_study_file(const StudyCliOptions& o) {
   std::signal(SIGINT, on_study_signal);
   std::signal(SIGTERM, on_study_signal);
   return study::run_study(spec, so);
+}
+
+int run_calibrate_file(const CalibrateCliOptions& o) {
+  const study::CalibrationSpec spec = study::load_calibration(o.file, o.profile);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the rubble program (/proc/self/exe)");
+  study::CalibrateOptions co;
+  co.out = o.out;
+  co.exe = exe.string();
+  co.plot_script = (exe.parent_path() / "rubble_calibration_plot.py").string();
+  co.cores = o.cores;
+  co.quiet = o.quiet;
+  co.stop = &g_study_stop;
+  std::signal(SIGINT, on_study_signal);
+  std::signal(SIGTERM, on_study_signal);
+  return study::run_calibration(spec, co);
 }
 
 } // namespace rubble::app

@@ -16,6 +16,7 @@ add_executable(test_regression
   test_machine_run.cpp
   test_replicates.cpp
   test_study.cpp
+  test_calibration.cpp
 )
 target_link_libraries(test_regression PRIVATE rubble_core GTest::gtest_main)
 target_compile_options(test_regression PRIVATE -Wall -Wextra)

@@ -129,7 +129,7 @@ TEST(Units, UnknownUnitListsTheAcceptedOnes) {
             "'250 tph': unknown unit 'tph' (expected kg/s, kg/h, t/h, kg/min)");
   EXPECT_EQ(message_of("5 bar", Dimension::Pressure), "'5 bar': unknown unit 'bar' (expected Pa, kPa, MPa, GPa)");
   EXPECT_EQ(message_of("100 kHz", Dimension::AngularVelocity),
-            "'100 kHz': unknown unit 'kHz' (expected rad/s, rpm)");
+            "'100 kHz': unknown unit 'kHz' (expected rad/s, rpm, deg/s)");
   EXPECT_EQ(message_of("100 Hz", Dimension::AngularVelocity),
             "'100 Hz': 'Hz' is a unit of frequency, expected a unit of angular velocity (rad/s, rpm)");
 }

@@ -40,7 +40,7 @@ const std::vector<UnitDef>& units() {
       {"t/m^3", Dimension::Density, 1e3},      {"m/s", Dimension::Velocity, 1.0},
       {"mm/s", Dimension::Velocity, 1e-3},     {"m/s2", Dimension::Acceleration, 1.0},
       {"m/s^2", Dimension::Acceleration, 1.0}, {"g0", Dimension::Acceleration, 9.80665},
-      {"rad/s", Dimension::AngularVelocity, 1.0}, {"rpm", Dimension::AngularVelocity, 2 * kPi / 60},
+      {"rad/s", Dimension::AngularVelocity, 1.0}, {"rpm", Dimension::AngularVelocity, 2 * kPi / 60}, {"deg/s", Dimension::AngularVelocity, kPi / 180},
       {"rad", Dimension::Angle, 1.0},          {"deg", Dimension::Angle, kPi / 180},
       {"J", Dimension::Energy, 1.0},           {"kJ", Dimension::Energy, 1e3},
       {"mJ", Dimension::Energy, 1e-3},         {"J/kg", Dimension::SpecificEnergy, 1.0},

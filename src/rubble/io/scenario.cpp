@@ -1,6 +1,7 @@
 #include "rubble/io/scenario.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -319,6 +320,84 @@ SinkSpec read_sink(const YNode& k, const Scenario& s) {
   return out;
 }
 
+RegionSpec read_region(const YNode& r) {
+  RegionSpec out;
+  out.type = r.at("type").str();
+  if (out.type == "box") {
+    r.allow_keys({"type", "min", "max"});
+    out.min = r.at("min").vec3(Dimension::Length);
+    out.max = r.at("max").vec3(Dimension::Length);
+    require_box(r, out.min, out.max);
+  } else if (out.type == "cylinder") {
+    r.allow_keys({"type", "base", "axis", "radius", "height"});
+    out.base = r.at("base").vec3(Dimension::Length);
+    if (auto a = r.get("axis")) {
+      out.axis = a->vec3(Dimension::Dimensionless);
+      const double l = norm(out.axis);
+      if (!(l > 0)) a->fail("the axis must not be zero");
+      out.axis = (1.0 / l) * out.axis;
+    }
+    out.radius = r.at("radius").quantity(Dimension::Length);
+    if (!(out.radius > 0)) r.at("radius").fail(fmt::format("radius must be > 0, got {}", out.radius));
+    out.height = r.at("height").quantity(Dimension::Length);
+    if (!(out.height > 0)) r.at("height").fail(fmt::format("height must be > 0, got {}", out.height));
+  } else {
+    r.at("type").fail(fmt::format("unknown region type '{}' (box, cylinder)", out.type));
+  }
+  return out;
+}
+
+MeasureSpec read_measure(const YNode& m, const Scenario& s) {
+  MeasureSpec out;
+  out.name = m.at("name").str();
+  out.type = m.at("type").str();
+  auto require_part = [&](const YNode& node) {
+    const std::string p = node.str();
+    const bool known = std::any_of(s.geometry.begin(), s.geometry.end(), [&](const GeometrySpec& g) { return g.name == p; });
+    if (!known) node.fail(fmt::format("'{}' is not a geometry entry of this scenario", p));
+    return p;
+  };
+  if (out.type == "region_mass") {
+    m.allow_keys({"name", "type", "region"});
+    out.region = read_region(m.at("region"));
+  } else if (out.type == "piston") {
+    m.allow_keys({"name", "type", "part", "direction", "range", "start"});
+    out.start = m.quantity("start", Dimension::Time, 0.0);
+    if (out.start < 0) m.at("start").fail("start must be >= 0");
+    out.part = require_part(m.at("part"));
+    if (auto d = m.get("direction")) {
+      out.direction = d->vec3(Dimension::Dimensionless);
+      const double l = norm(out.direction);
+      if (!(l > 0)) d->fail("the direction must not be zero");
+      out.direction = (1.0 / l) * out.direction;
+    }
+    const std::vector<double> r = m.at("range").quantities(Dimension::Length);
+    if (r.size() != 2 || !(r[0] >= 0) || !(r[1] > r[0]))
+      m.at("range").fail("expected [from, to] displacements with 0 <= from < to");
+    out.range_lo = r[0];
+    out.range_hi = r[1];
+  } else if (out.type == "rebound") {
+    m.allow_keys({"name", "type", "point", "normal"});
+    out.point = m.at("point").vec3(Dimension::Length);
+    if (auto n = m.get("normal")) {
+      out.normal = n->vec3(Dimension::Dimensionless);
+      const double l = norm(out.normal);
+      if (!(l > 0)) n->fail("the normal must not be zero");
+      out.normal = (1.0 / l) * out.normal;
+    }
+  } else if (out.type == "onset") {
+    m.allow_keys({"name", "type", "part", "threshold", "start"});
+    out.part = require_part(m.at("part"));
+    out.threshold = m.quantity("threshold", Dimension::Length, 1e-3);
+    if (!(out.threshold > 0)) m.at("threshold").fail("threshold must be > 0");
+    out.start = m.quantity("start", Dimension::Time, 0.0);
+    if (out.start < 0) m.at("start").fail("start must be >= 0");
+  } else {
+    m.at("type").fail(fmt::format("unknown measurement type '{}' (region_mass, piston, rebound, onset)", out.type));
+  }
+  return out;
+}
+
 BreakageSpec read_breakage(const YNode& b, const Scenario& s) {
   b.allow_keys({"model", "materials", "min_fragment", "log", "rebreak_after"});
   BreakageSpec out;
@@ -402,6 +481,19 @@ BreakageSpec read_breakage(const YNode& b, const Scenario& s) {
 
 } // namespace
 
+bool RegionSpec::contains(Vec3 x) const {
+  if (type == "box") return x.x >= min.x && x.x <= max.x && x.y >= min.y && x.y <= max.y && x.z >= min.z && x.z <= max.z;
+  const Vec3 r = x - base;
+  const double h = dot(r, axis);
+  if (h < 0 || h > height) return false;
+  return norm2(r - h * axis) <= radius * radius;
+}
+
+double RegionSpec::volume() const {
+  if (type == "box") return (max.x - min.x) * (max.y - min.y) * (max.z - min.z);
+  return std::numbers::pi * radius * radius * height;
+}
+
 double resolved_size(const Scenario& sc, const std::string& material) {
   if (!sc.breakage.enabled) return 0;
   for (const auto& [name, p] : sc.breakage.materials)
@@ -442,7 +534,7 @@ Scenario parse_scenario(YNode root, const std::string& path, const std::vector<s
     root = root.with_overrides(std::move(sets));
   }
   root.allow_keys({"name", "seed", "materials", "interactions", "domain", "gravity", "time", "contact", "geometry",
-                   "particles", "feed", "sinks", "output", "analysis", "breakage"});
+                   "particles", "feed", "sinks", "output", "analysis", "breakage", "measure"});
   Scenario s;
   s.file = path;
   s.name = root.str("name", fs::path(path).stem().string());
@@ -504,6 +596,12 @@ Scenario parse_scenario(YNode root, const std::string& path, const std::vector<s
     for (const auto& k : sinks->items()) {
       s.sinks.push_back(read_sink(k, s));
       unique_name(k, s.sinks.back().name);
+    }
+
+  if (auto ms = root.get("measure"))
+    for (const auto& m : ms->items()) {
+      s.measure.push_back(read_measure(m, s));
+      unique_name(m, s.measure.back().name);
     }
 
   if (auto out = root.get("output")) {

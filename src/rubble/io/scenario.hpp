@@ -86,6 +86,30 @@ struct SinkSpec {
   Vec3 min, max;      ///< box: removes particles whose centre is inside
 };
 
+/// A region of space for measurements: an axis-aligned box, or a cylinder given by the centre
+/// of its base, its axis, radius and height.
+struct RegionSpec {
+  std::string type;      ///< "box" or "cylinder"
+  Vec3 min, max;         ///< box
+  Vec3 base, axis{0, 0, 1}; ///< cylinder: centre of the base, unit axis
+  double radius = 0, height = 0;
+  [[nodiscard]] bool contains(Vec3 x) const;
+  [[nodiscard]] double volume() const;
+};
+
+/// What a calibration stand measures (`measure:` entries; docs/calibration.md).
+struct MeasureSpec {
+  std::string name;
+  std::string type;        ///< region_mass | piston | rebound | onset
+  RegionSpec region;       ///< region_mass
+  std::string part;        ///< piston, onset: the geometry entry
+  Vec3 direction{0, 0, -1}; ///< piston: unit direction of its stroke
+  double range_lo = 0, range_hi = 0; ///< piston: displacement range of the stiffness fit [m]
+  Vec3 point, normal{0, 0, 1}; ///< rebound: the plate's surface
+  double threshold = 1e-3; ///< onset: displacement on the part that counts as moving [m]
+  double start = 0;        ///< onset: when the part starts to tilt; piston: the stroke's zero [s]
+};
+
 struct InitialParticlesSpec {
   std::string file;     ///< `id x y z radius [material [vx vy vz]]`, plain or gzip
   std::string material; ///< for lines without a material column
@@ -136,6 +160,7 @@ struct Scenario {
   OutputSpec output;
   AnalysisSpec analysis;
   BreakageSpec breakage;
+  std::vector<MeasureSpec> measure;
 };
 
 /// The smallest resolved size of a material under the scenario's breakage [m]: min_fragment,

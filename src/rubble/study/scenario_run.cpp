@@ -129,6 +129,7 @@ void ScenarioRun::build() {
     f.set_fines_classes(std::move(fines));
   }
   sink_mass_.assign(sc_.sinks.size(), 0.0);
+  if (!sc_.measure.empty()) measure_ = std::make_unique<Measurements>(sc_.measure, *sim_, sc_.gravity);
 }
 
 void ScenarioRun::check_fragment_time_step() const {
@@ -231,6 +232,11 @@ void ScenarioRun::record_row() {
   row.builds = sim_->neighbors().stats().builds;
   const auto parts = sample_parts(*sim_);
   part_rows_.insert(part_rows_.end(), parts.begin(), parts.end());
+  if (measure_) {
+    measure_->sample(*sim_);
+    const auto cols = measure_->columns();
+    measure_rows_.insert(measure_rows_.end(), cols.begin(), cols.end());
+  }
   if (breakage_) {
     const BreakageTotals& b = breakage_->totals();
     row.breakage_events = b.breakage_events;
@@ -284,7 +290,7 @@ void ScenarioRun::write_tables() const {
   std::string ts = "time_s,particles,mass_system_kg,mass_fed_kg,mass_sinks_kg,mass_lost_kg,kinetic_J,contacts,"
                    "wall_contacts,list_builds,feed_short_events,breakage_events,damage_events,fines_mass_kg,"
                    "breakage_energy_J,elastic_J,dissipated_J,drive_work_J" +
-                   part_columns_header(*sim_) + "\n";
+                   part_columns_header(*sim_) + (measure_ ? measure_->columns_header() : std::string()) + "\n";
   const std::size_t pc = rows_.empty() ? 0 : part_rows_.size() / rows_.size();
   for (std::size_t q = 0; q < rows_.size(); ++q) {
     const TimeseriesRow& r = rows_[q];
@@ -294,9 +300,12 @@ void ScenarioRun::write_tables() const {
                       r.damage_events, csv_num(r.fines_mass), csv_num(r.breakage_energy));
     ts += fmt::format(",{},{},{}", csv_num(r.elastic), csv_num(r.dissipated), csv_num(r.drive));
     for (std::size_t c = 0; c < pc; ++c) ts += "," + csv_num(part_rows_[q * pc + c]);
+    const std::size_t mc = rows_.empty() ? 0 : measure_rows_.size() / rows_.size();
+    for (std::size_t c = 0; c < mc; ++c) ts += "," + csv_num(measure_rows_[q * mc + c]);
     ts += "\n";
   }
   write_file_atomic(path("timeseries.csv"), ts);
+  if (measure_) measure_->write_files(opt_.out_dir);
   std::string pr = "id,diameter_m,mass_kg,material,time_s,sink\n";
   for (const auto& r : product_)
     pr += fmt::format("{},{},{},{},{},{}\n", r.id, csv_num(r.diameter), csv_num(r.mass),
@@ -431,6 +440,10 @@ void ScenarioRun::write_checkpoint() const {
   w.put(frame_);
   w.put(warned_short_);
   if (breakage_) breakage_->save(w);
+  if (measure_) {
+    w.put_vec(measure_rows_);
+    measure_->save(w);
+  }
   const auto& b = w.bytes();
   const std::uint32_t crc = crc_of(b.data(), b.size());
   AtomicFile f(path("checkpoint.rbk"));
@@ -489,6 +502,10 @@ void ScenarioRun::read_checkpoint(const std::string& file) {
   frame_ = r.get<std::uint64_t>();
   warned_short_ = r.get<std::uint64_t>();
   if (breakage_) breakage_->load(r);
+  if (measure_) {
+    measure_rows_ = r.get_vec<double>();
+    measure_->load(r);
+  }
   if (!r.at_end()) r.fail("unexpected trailing data");
 }
 
@@ -544,6 +561,7 @@ RunResult ScenarioRun::run() {
     apply_sinks();
     ps_sum += static_cast<double>(sim_->particles().size());
     sim_->step();
+    if (measure_) measure_->after_step(*sim_);
     // Simulation::step() ends with the hook and, when it replaced particles, one list
     // rebuild for all of them: the time from the hook's return to here is that rebuild
     if (breakage_ && breakage_->timing().replaced_last_step)
@@ -716,6 +734,7 @@ void ScenarioRun::write_final(double wall_s, bool completed, double particle_ste
   summary["stabilisation_time_s"] = stab ? json(*stab) : json(nullptr);
   summary["stabilisation_criterion"] = fmt::format("first measurement (every {} s) followed by {} lower ones",
                                                    sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
+  if (measure_) summary["measurements"] = measure_->summary(*sim_);
   summary["wall_time_s"] = wall_s;
   summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
   summary["threads"] = opt_.threads;

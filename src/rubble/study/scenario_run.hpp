@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "rubble/analysis/measurements.hpp"
 #include "rubble/breakage/breakage_model.hpp"
 #include "rubble/feed/feeder.hpp"
 #include "rubble/io/scenario.hpp"
@@ -90,6 +91,8 @@ private:
   std::vector<ProductRecord> product_;
   std::vector<TimeseriesRow> rows_;
   std::vector<double> part_rows_; ///< sample_parts() of every row, concatenated
+  std::unique_ptr<Measurements> measure_; ///< the scenario's `measure:` entries (stands)
+  std::vector<double> measure_rows_;      ///< Measurements::columns() of every row, concatenated
   std::vector<double> sink_mass_;
   std::vector<double> frame_times_;
   double initial_mass_ = 0, lost_mass_ = 0;

@@ -22,6 +22,7 @@
 #include "rubble/io/atomic_file.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/yaml_node.hpp"
+#include "rubble/study/process.hpp"
 
 namespace rubble::study {
 
@@ -355,37 +356,6 @@ void write_manifest(const StudySpec& spec, const std::vector<RunState>& runs, co
   write_file_atomic((out / "study.json").string(), j.dump(2) + "\n");
 }
 
-pid_t launch(const std::string& exe, const std::vector<std::string>& args, const fs::path& log) {
-  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw std::runtime_error(fmt::format("{}: cannot open the run log", log.string()));
-  // the log starts each launch with its command, so a reader sees how the run was started
-  std::string line = "$ " + exe;
-  for (const auto& a : args) line += a.find(' ') == std::string::npos ? " " + a : " '" + a + "'";
-  line += "\n";
-  if (::write(fd, line.data(), line.size()) < 0) { /* a log line is not worth failing the run for */ }
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fd);
-    throw std::runtime_error("fork failed");
-  }
-  if (pid == 0) {
-    ::dup2(fd, STDOUT_FILENO);
-    ::dup2(fd, STDERR_FILENO);
-    ::close(fd);
-    const int devnull = ::open("/dev/null", O_RDONLY);
-    if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(exe.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    std::perror("execv");
-    ::_exit(127);
-  }
-  ::close(fd);
-  return pid;
-}
-
 void make_report(const StudyOptions& opt, const fs::path& out) {
   if (opt.report_script.empty()) return;
   if (!fs::exists(opt.report_script)) {
@@ -473,7 +443,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
       }
       r.status = Status::Running;
       write_record(r, out);
-      r.pid = launch(opt.exe, args, out / r.plan.dir / "log.txt");
+      r.pid = launch(opt.exe, args, (out / r.plan.dir / "log.txt").string());
       r.started = std::chrono::steady_clock::now();
       ++running;
       write_manifest(spec, runs, out, prior_wall + elapsed(), cores);
@@ -487,7 +457,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
         if (r.pid != pid || r.status != Status::Running) continue;
         --running;
         r.pid = -1;
-        r.exit_code = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + WTERMSIG(wst);
+        r.exit_code = exit_code(wst);
         r.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
         r.status = r.exit_code == 0 ? Status::Done : (r.exit_code == 130 ? Status::Interrupted : Status::Failed);
         if (r.status == Status::Done) r.progress = 1;

@@ -1,0 +1,341 @@
+#include "rubble/analysis/measurements.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "rubble/core/error.hpp"
+#include "rubble/io/atomic_file.hpp"
+#include "rubble/io/binary_io.hpp"
+
+namespace rubble {
+
+namespace {
+
+Vec3 to_rest(const RigidState& s, Vec3 x) { return transpose(s.rot) * (x - s.d); }
+
+/// First time the series reaches `level`, linearly interpolated; NaN if never.
+double first_crossing(const std::vector<double>& t, const std::vector<double>& m, double level) {
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (m[k] < level) continue;
+    if (k == 0 || m[k] == m[k - 1]) return t[k];
+    return t[k - 1] + (level - m[k - 1]) / (m[k] - m[k - 1]) * (t[k] - t[k - 1]);
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+} // namespace
+
+Measurements::Measurements(std::vector<MeasureSpec> specs, const Simulation& sim, Vec3 gravity)
+    : specs_(std::move(specs)), gravity_(gravity) {
+  const auto& parts = sim.parts();
+  part_.assign(specs_.size(), 0);
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    if (specs_[k].part.empty()) continue;
+    const auto it = std::find_if(parts.begin(), parts.end(), [&](const Part& p) { return p.name == specs_[k].part; });
+    if (it == parts.end())
+      throw InputError(fmt::format("measure '{}': '{}' is not a single machine part (copies are named part.1, part.2, ...)",
+                                   specs_[k].name, specs_[k].part));
+    part_[k] = static_cast<std::size_t>(it - parts.begin());
+  }
+  last_.assign(specs_.size(), 0.0);
+  series_t_.resize(specs_.size());
+  series_m_.resize(specs_.size());
+  rebound_.resize(specs_.size());
+  onset_.resize(specs_.size());
+  piston_.resize(specs_.size());
+}
+
+void Measurements::after_step(const Simulation& sim) {
+  time_ = sim.time();
+  const ParticleStore& ps = sim.particles();
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    const MeasureSpec& m = specs_[k];
+    if (m.type == "rebound") {
+      Rebound& rb = rebound_[k];
+      if (rb.id.empty()) { // the particles present at the first step are the samples
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+          if (ps.removed(static_cast<Index>(i))) continue;
+          rb.id.push_back(ps.id()[i]);
+          rb.x0.push_back(ps.x()[i]);
+          rb.xc.push_back(ps.x()[i]);
+          rb.vin.push_back(ps.v()[i]);
+          rb.xlo.push_back(ps.x()[i]);
+          rb.xap.push_back(ps.x()[i]);
+          rb.vlo.push_back(ps.v()[i]);
+          rb.phase.push_back(0);
+        }
+        continue;
+      }
+      std::unordered_map<std::uint64_t, std::size_t> slot;
+      for (std::size_t s = 0; s < rb.id.size(); ++s) slot[rb.id[s]] = s;
+      const Vec3 up = norm(gravity_) > 0 ? (-1.0 / norm(gravity_)) * gravity_ : Vec3{0, 0, 1};
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.removed(static_cast<Index>(i))) continue;
+        const auto it = slot.find(ps.id()[i]);
+        if (it == slot.end()) continue;
+        const std::size_t s = it->second;
+        const Vec3 x = ps.x()[i], v = ps.v()[i];
+        const double h = dot(x - m.point, m.normal) - ps.radius()[i];
+        switch (rb.phase[s]) {
+        case 0: // falling: the last state before touching is the impact
+          if (h <= 0) {
+            rb.phase[s] = 1;
+          } else {
+            rb.xc[s] = x;
+            rb.vin[s] = v;
+          }
+          break;
+        case 1: // in contact until it has left the plate moving away
+          if (h > 0 && dot(v, m.normal) > 0) {
+            rb.phase[s] = 2;
+            rb.xlo[s] = x;
+            rb.xap[s] = x;
+            rb.vlo[s] = v;
+          }
+          break;
+        case 2:
+          if (dot(x, up) > dot(rb.xap[s], up)) rb.xap[s] = x;
+          if (dot(v, up) < 0) rb.phase[s] = 3;
+          break;
+        default: break;
+        }
+      }
+    } else if (m.type == "onset") {
+      Onset& on = onset_[k];
+      if (on.found || time_ < m.start) continue;
+      const Part& part = sim.parts()[part_[k]];
+      if (!on.started) {
+        on.started = true;
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+          if (ps.removed(static_cast<Index>(i))) continue;
+          on.id.push_back(ps.id()[i]);
+          on.ref.push_back(to_rest(part.pose, ps.x()[i]));
+        }
+        continue;
+      }
+      std::unordered_map<std::uint64_t, std::size_t> slot;
+      for (std::size_t s = 0; s < on.id.size(); ++s) slot[on.id[s]] = s;
+      for (std::size_t i = 0; i < ps.size() && !on.found; ++i) {
+        if (ps.removed(static_cast<Index>(i))) continue;
+        const auto it = slot.find(ps.id()[i]);
+        if (it == slot.end()) continue;
+        if (norm(to_rest(part.pose, ps.x()[i]) - on.ref[it->second]) < m.threshold) continue;
+        on.found = true;
+        on.time = time_;
+        on.angle = rotation_angle(part.pose.rot);
+        // rolling speed against sliding speed, both relative to the part
+        const Vec3 vrel = ps.v()[i] - point_velocity(part.pose, ps.x()[i]);
+        const Vec3 wrel = ps.w()[i] - part.pose.w;
+        const double vs = norm(vrel);
+        on.ratio = vs > 0 ? norm(wrel) * ps.radius()[i] / vs : 0.0;
+      }
+    }
+  }
+}
+
+void Measurements::sample(const Simulation& sim) {
+  time_ = sim.time();
+  const ParticleStore& ps = sim.particles();
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    const MeasureSpec& m = specs_[k];
+    if (m.type == "region_mass") {
+      double mass = 0;
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        if (!ps.removed(static_cast<Index>(i)) && m.region.contains(ps.x()[i])) mass += ps.mass()[i];
+      last_[k] = mass;
+      series_t_[k].push_back(time_);
+      series_m_[k].push_back(mass);
+    } else if (m.type == "piston") {
+      Piston& p = piston_[k];
+      const Part& part = sim.parts()[part_[k]];
+      if (time_ + 1e-12 < m.start) continue; // the stroke counts from `start`
+      if (!p.have_d0) {
+        p.d0 = part.pose.d;
+        p.have_d0 = true;
+      }
+      p.t.push_back(time_);
+      p.disp.push_back(dot(part.pose.d - p.d0, m.direction));
+      p.force.push_back(-dot(part.force, m.direction)); // what the particles push back with
+      last_[k] = p.force.back();
+    }
+  }
+}
+
+std::string Measurements::columns_header() const {
+  std::string h;
+  for (const auto& m : specs_) {
+    if (m.type == "region_mass") h += fmt::format(",{}_kg", m.name);
+    if (m.type == "piston") h += fmt::format(",{}_force_N", m.name);
+  }
+  return h;
+}
+
+std::vector<double> Measurements::columns() const {
+  std::vector<double> v;
+  for (std::size_t k = 0; k < specs_.size(); ++k)
+    if (specs_[k].type == "region_mass" || specs_[k].type == "piston") v.push_back(last_[k]);
+  return v;
+}
+
+nlohmann::json Measurements::summary(const Simulation& sim) const {
+  using nlohmann::json;
+  json out = json::object();
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    const MeasureSpec& m = specs_[k];
+    json j = {{"type", m.type}};
+    if (m.type == "region_mass") {
+      const double mass = series_m_[k].empty() ? 0.0 : series_m_[k].back();
+      j["mass_kg"] = mass;
+      j["volume_m3"] = m.region.volume();
+      j["bulk_density_kg_m3"] = mass / m.region.volume();
+      const double t05 = first_crossing(series_t_[k], series_m_[k], 0.05 * mass);
+      const double t50 = first_crossing(series_t_[k], series_m_[k], 0.5 * mass);
+      const double t95 = first_crossing(series_t_[k], series_m_[k], 0.95 * mass);
+      j["t05_s"] = mass > 0 ? num_or_null(t05) : json(nullptr);
+      j["t50_s"] = mass > 0 ? num_or_null(t50) : json(nullptr);
+      j["t95_s"] = mass > 0 ? num_or_null(t95) : json(nullptr);
+      j["flow_time_s"] = mass > 0 ? num_or_null(t95 - t05) : json(nullptr);
+    } else if (m.type == "piston") {
+      const Piston& p = piston_[k];
+      double peak = 0;
+      for (double f : p.force) peak = std::max(peak, f);
+      // least-squares slope of force on displacement over the range
+      double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+      for (std::size_t q = 0; q < p.disp.size(); ++q) {
+        if (p.disp[q] < m.range_lo || p.disp[q] > m.range_hi) continue;
+        n += 1;
+        sx += p.disp[q];
+        sy += p.force[q];
+        sxx += p.disp[q] * p.disp[q];
+        sxy += p.disp[q] * p.force[q];
+      }
+      const double den = n * sxx - sx * sx;
+      j["stiffness_N_per_m"] = n >= 2 && den > 0 ? json((n * sxy - sx * sy) / den) : json(nullptr);
+      j["samples_in_range"] = static_cast<int>(n);
+      j["peak_force_N"] = peak;
+      j["force_N"] = p.force.empty() ? 0.0 : p.force.back();
+      j["displacement_m"] = p.disp.empty() ? 0.0 : p.disp.back();
+      // the particles' force on every other part along the stroke (floor and walls)
+      double others = 0;
+      for (std::size_t q = 0; q < sim.parts().size(); ++q)
+        if (q != part_[k]) others += dot(sim.parts()[q].force, m.direction);
+      j["reaction_N"] = others;
+    } else if (m.type == "rebound") {
+      const Rebound& rb = rebound_[k];
+      const double g = norm(gravity_);
+      const Vec3 up = g > 0 ? (-1.0 / g) * gravity_ : Vec3{0, 0, 1};
+      json per = json::array();
+      double sum_h = 0, sum_e = 0;
+      int n = 0;
+      for (std::size_t s = 0; s < rb.id.size(); ++s) {
+        const double fall = dot(rb.x0[s] - rb.xc[s], up), rise = dot(rb.xap[s] - rb.xlo[s], up);
+        const bool done = rb.phase[s] == 3 && fall > 0 && rise >= 0 && g > 0;
+        json e = {{"id", rb.id[s]}, {"fall_m", fall}};
+        if (done) {
+          const double e_h = std::sqrt(rise / fall);
+          // the take-off velocity that puts the apex where it is, in a plain ballistic flight
+          const double uz = std::sqrt(2 * g * rise);
+          const Vec3 run = (rb.xap[s] - rb.xlo[s]) - rise * up;
+          const Vec3 u = uz > 0 ? (g / uz) * run + uz * up : Vec3{0, 0, 0};
+          const double vn = -dot(rb.vin[s], m.normal);
+          const double e_ell = vn > 0 ? dot(u, m.normal) / vn : 0.0;
+          e["rise_m"] = rise;
+          e["apex_run_m"] = norm(run);
+          e["restitution_from_heights"] = e_h;
+          e["restitution_ellipse"] = e_ell;
+          // the contact's own: normal speed at lift-off over normal speed at impact
+          e["restitution_at_plate"] = vn > 0 ? dot(rb.vlo[s], m.normal) / vn : 0.0;
+          sum_h += e_h;
+          sum_e += e_ell;
+          ++n;
+        }
+        per.push_back(e);
+      }
+      j["particles"] = per;
+      j["rebounds"] = n;
+      j["restitution_from_heights"] = n > 0 ? json(sum_h / n) : json(nullptr);
+      j["restitution_ellipse"] = n > 0 ? json(sum_e / n) : json(nullptr);
+    } else if (m.type == "onset") {
+      const Onset& on = onset_[k];
+      j["moved"] = on.found;
+      j["time_s"] = on.found ? json(on.time) : json(nullptr);
+      j["angle_deg"] = on.found ? json(on.angle * 180.0 / std::numbers::pi) : json(nullptr);
+      j["rolling_to_sliding"] = on.found ? json(on.ratio) : json(nullptr);
+      j["mode"] = on.found ? json(on.ratio > 0.5 ? "rolled" : "slid") : json(nullptr);
+    }
+    out[m.name] = j;
+  }
+  return out;
+}
+
+void Measurements::write_files(const std::string& dir) const {
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    if (specs_[k].type != "piston") continue;
+    const Piston& p = piston_[k];
+    std::string csv = "time_s,displacement_m,force_N\n";
+    for (std::size_t q = 0; q < p.t.size(); ++q) csv += fmt::format("{:.9g},{:.9g},{:.9g}\n", p.t[q], p.disp[q], p.force[q]);
+    write_file_atomic(dir + "/" + specs_[k].name + ".csv", csv);
+  }
+}
+
+void Measurements::save(BinaryWriter& w) const {
+  w.put(time_);
+  w.put_vec(last_);
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    w.put_vec(series_t_[k]);
+    w.put_vec(series_m_[k]);
+    const Rebound& rb = rebound_[k];
+    w.put_vec(rb.id);
+    for (const auto* v : {&rb.x0, &rb.xc, &rb.vin, &rb.xlo, &rb.xap, &rb.vlo}) w.put_vec(*v);
+    w.put_vec(rb.phase);
+    const Onset& on = onset_[k];
+    w.put(static_cast<std::uint8_t>(on.started));
+    w.put(static_cast<std::uint8_t>(on.found));
+    w.put(on.time);
+    w.put(on.angle);
+    w.put(on.ratio);
+    w.put_vec(on.id);
+    w.put_vec(on.ref);
+    const Piston& p = piston_[k];
+    w.put(p.d0);
+    w.put(static_cast<std::uint8_t>(p.have_d0));
+    w.put_vec(p.t);
+    w.put_vec(p.disp);
+    w.put_vec(p.force);
+  }
+}
+
+void Measurements::load(BinaryReader& r) {
+  time_ = r.get<double>();
+  last_ = r.get_vec<double>();
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    series_t_[k] = r.get_vec<double>();
+    series_m_[k] = r.get_vec<double>();
+    Rebound& rb = rebound_[k];
+    rb.id = r.get_vec<std::uint64_t>();
+    for (auto* v : {&rb.x0, &rb.xc, &rb.vin, &rb.xlo, &rb.xap, &rb.vlo}) *v = r.get_vec<Vec3>();
+    rb.phase = r.get_vec<std::int32_t>();
+    Onset& on = onset_[k];
+    on.started = r.get<std::uint8_t>() != 0;
+    on.found = r.get<std::uint8_t>() != 0;
+    on.time = r.get<double>();
+    on.angle = r.get<double>();
+    on.ratio = r.get<double>();
+    on.id = r.get_vec<std::uint64_t>();
+    on.ref = r.get_vec<Vec3>();
+    Piston& p = piston_[k];
+    p.d0 = r.get<Vec3>();
+    p.have_d0 = r.get<std::uint8_t>() != 0;
+    p.t = r.get_vec<double>();
+    p.disp = r.get_vec<double>();
+    p.force = r.get_vec<double>();
+  }
+}
+
+} // namespace rubble

@@ -1,0 +1,218 @@
+// The calibration stands (studies/calibration/) against independent numbers, and
+// `rubble calibrate` end to end: recovery of a known parameter within its reported
+// uncertainty, resume without repeating evaluations, its outputs, and bad files refused.
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "regression_support.hpp"
+#include "rubble/io/scenario.hpp"
+
+namespace rubble::regression {
+namespace {
+
+const std::string kCal = kSource + "/studies/calibration/";
+
+nlohmann::json run_stand(const TempDir& dir, const std::string& stand, const std::string& out,
+                         std::vector<std::string> sets) {
+  std::vector<std::string> a{"run", kCal + stand, "--out", dir.file(out), "--quiet", "--threads", "1"};
+  for (auto& s : sets) {
+    a.push_back("--set");
+    a.push_back(s);
+  }
+  const Result r = run(dir, a);
+  EXPECT_EQ(r.code, 0) << describe(a, r);
+  return read_json(dir.file(out + "/summary.json"));
+}
+
+TEST(Calibration, EllipseReadingIsTheRestitutionOfAFrictionlessNormalDrop) {
+  // A sphere dropped without friction or spin onto a plate (from 4 m) rebounds with the
+  // contact's restitution; the apex then reads it. Two checks:
+  //  * the stand reads what the contact did: the ellipse reading (rebuilt from the apex) equals
+  //    the normal speed at lift-off over the normal speed at impact, to 1e-6 (the flight is
+  //    ballistic; the residue is the step's position error at the apex);
+  //  * that is the input restitution within 1 % for e = 0.5 and 0.9 (measured 0.17 % and
+  //    0.01 % low). At Table 3's e = 0.152 the contact itself returns 1.39 % less (measured): the
+  //    paper's soft rock (Table 4) is in contact for about 0.8 ms, and gravity's impulse over it
+  //    is 0.6 % of the small rebound speed; the rest is the damped Hertz contact at low e under
+  //    load. Allowed there: 2 %.
+  TempDir dir;
+  dir.write("sample.xyz", "1 0 0 4.02 0.02 dolomite\n");
+  for (double e : {0.152, 0.5, 0.9}) {
+    SCOPED_TRACE(e);
+    const auto s = run_stand(dir, "restitution-drop.yaml", fmt::format("e{}", e),
+                             {"particles.0.file=" + dir.file("sample.xyz"), "time.end=2.0 s", "time.step=5e-6 s",
+                              "domain.max=[0.5, 0.5, 4.5]", fmt::format("interactions.0.restitution={}", e),
+                              "interactions.0.sliding_friction=0"});
+    const auto& d = s.at("measurements").at("drop");
+    ASSERT_EQ(d.at("rebounds").get<int>(), 1);
+    const auto& p = d.at("particles").at(0);
+    const double reading = d.at("restitution_ellipse").get<double>();
+    EXPECT_NEAR(reading, p.at("restitution_at_plate").get<double>(), 1e-6 * e);
+    EXPECT_NEAR(d.at("restitution_from_heights").get<double>(), reading, 1e-6 * e);
+    EXPECT_NEAR(reading, e, (e < 0.2 ? 0.02 : 0.01) * e);
+    EXPECT_NEAR(p.at("fall_m").get<double>(), 4.0, 1e-3);
+    std::printf("e = %.3f: ellipse reading %.5f (%.2f %% low)\n", e, reading, 100 * (1 - reading / e));
+  }
+}
+
+TEST(Calibration, InclinedPlaneReadsRollingOrSlidingFriction) {
+  // A sphere on a plate tilting at 2 deg/s: with the elastic-plastic rolling spring it starts
+  // to roll at tan(theta) = mu_r when mu_r < mu_s, and to slide at tan(theta) = mu_s otherwise.
+  // The reading lags the static angle by the time the sphere needs to move 0.2 mm while the
+  // plate goes on tilting: measured +0.34 deg and +0.29 deg; allowed 0 to +0.6 deg.
+  TempDir dir;
+  const double deg = 180.0 / M_PI;
+  {
+    const auto s = run_stand(dir, "inclined-plane.yaml", "roll", {"time.end=13 s"});
+    const auto& o = s.at("measurements").at("onset");
+    ASSERT_TRUE(o.at("moved").get<bool>());
+    EXPECT_EQ(o.at("mode"), "rolled");
+    const double want = std::atan(0.4) * deg;
+    EXPECT_GE(o.at("angle_deg").get<double>(), want);
+    EXPECT_LE(o.at("angle_deg").get<double>(), want + 0.6);
+  }
+  {
+    const auto s = run_stand(dir, "inclined-plane.yaml", "slide", {"time.end=17 s", "interactions.0.rolling_friction=0.9"});
+    const auto& o = s.at("measurements").at("onset");
+    ASSERT_TRUE(o.at("moved").get<bool>());
+    EXPECT_EQ(o.at("mode"), "slid");
+    const double want = std::atan(0.6) * deg;
+    EXPECT_GE(o.at("angle_deg").get<double>(), want);
+    EXPECT_LE(o.at("angle_deg").get<double>(), want + 0.6);
+  }
+}
+
+TEST(Calibration, PouredMonodisperseFillHasARandomPackingAwayFromTheWalls) {
+  // 12 mm spheres poured into the 150 mm cylinder (D/d = 12.5). Away from the wall, floor and
+  // rim (the `interior` region) a poured frictional packing lies between random loose packing
+  // at infinite friction, 0.536, and random close packing, 0.634 (Song, Wang & Makse, Nature
+  // 453, 629, 2008); the whole cylinder, with its wall layers, is looser than the interior.
+  TempDir dir;
+  const auto s = run_stand(dir, "bulk-density.yaml", "fill",
+                           {"feed.0.size_classes=[{range: [11 mm, 13 mm], fraction: 1, size: 12 mm}]"});
+  const double rho = 2130;
+  const double interior = s.at("measurements").at("interior").at("bulk_density_kg_m3").get<double>() / rho;
+  const double whole = s.at("measurements").at("whole").at("bulk_density_kg_m3").get<double>() / rho;
+  std::printf("solid fraction: interior %.4f, whole cylinder %.4f\n", interior, whole);
+  EXPECT_GE(interior, 0.536);
+  EXPECT_LE(interior, 0.634);
+  EXPECT_LT(whole, interior);
+  // the fill reached the rim: what stayed in the cylinder is more than half its volume's worth
+  EXPECT_GT(whole, 0.45);
+}
+
+TEST(Calibration, PistonForceBalancesTheCylinder) {
+  // At the end of the stroke the piston's force on the fill plus the fill's weight is carried
+  // by the cylinder's floor and wall. The stroke (50 mm/s) is not quasi-static with the
+  // paper's soft rock: the dynamic part measured 3.4 %; allowed 5 % of the piston's force.
+  TempDir dir;
+  const auto s = run_stand(dir, "compression.yaml", "press", {});
+  const auto& p = s.at("measurements").at("press");
+  const double f = p.at("force_N").get<double>(), reaction = p.at("reaction_N").get<double>();
+  const double weight = 9.81 * s.at("mass_balance_kg").at("in_system").get<double>();
+  ASSERT_GT(f, 1000.0) << "the piston did not compress the fill";
+  EXPECT_NEAR(f + weight, reaction, 0.05 * f);
+  EXPECT_GT(p.at("stiffness_N_per_m").get<double>(), 0.0);
+  const Csv c = read_csv(dir.file("press/press.csv"));
+  ASSERT_GT(c.rows.size(), 50u);
+  EXPECT_NEAR(c.num(c.rows.size() - 1, "displacement_m"), 0.05, 1e-9);
+}
+
+TEST(Calibration, CalibrateRecoversTheRollingFrictionOfTheInclinedPlane) {
+  // Identifiability: the target is rubble's own reading at mu_r = 0.4 (Table 5, dolomite);
+  // started at 0.2, the calibration must give 0.4 back within its reported uncertainty, and
+  // that uncertainty must be narrower than +-0.1.
+  TempDir dir;
+  const std::string out = dir.file("cal");
+  const std::vector<std::string> args{"calibrate", kCal + "calibration-incline.yaml", "--profile", "quick", "--out", out};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  const auto c = read_json(out + "/calibration.json");
+  const auto& b = c.at("best").at("mu_r");
+  const double v = b.at("value").get<double>(), u = b.at("uncertainty").get<double>();
+  std::printf("mu_r = %.4f +- %.4f after %d evaluations\n", v, u, c.at("evaluations").get<int>());
+  EXPECT_GT(u, 0.0);
+  EXPECT_LT(u, 0.1);
+  EXPECT_LE(std::fabs(v - 0.4), u);
+}
+
+TEST(Calibration, CalibrateResumesAndWritesItsOutputs) {
+  TempDir dir;
+  const std::string out = dir.file("cal");
+  const std::vector<std::string> args{"calibrate", kCal + "calibration-restitution.yaml", "--profile", "quick", "--out", out};
+  const Result r1 = run(dir, args);
+  ASSERT_EQ(r1.code, 0) << describe(args, r1);
+  const auto c1 = read_json(out + "/calibration.json");
+  const int n = c1.at("evaluations").get<int>();
+  // the contact restitution that reads 0.152 lies a little above it (gravity in the contact)
+  const double e = c1.at("best").at("e").at("value").get<double>();
+  EXPECT_GT(e, 0.152);
+  EXPECT_LT(e, 0.152 * 1.03);
+  const Csv ev = read_csv(out + "/evaluations.csv");
+  EXPECT_EQ(ev.rows.size(), static_cast<std::size_t>(n));
+  EXPECT_TRUE(fs::exists(out + "/calibration.png"));
+  // calibrated.yaml is a material library with the fitted value in it
+  MaterialTable t;
+  load_material_library(out + "/calibrated.yaml", t);
+  EXPECT_NEAR(t.pair(t.id("cast_steel"), t.id("dolomite")).restitution, e, 1e-12);
+  // again: every evaluation is reused, none is run
+  std::size_t dirs = 0;
+  for (const auto& d : fs::directory_iterator(out + "/evals")) dirs += d.is_directory() ? 1 : 0;
+  const Result r2 = run(dir, args);
+  ASSERT_EQ(r2.code, 0) << r2.output;
+  EXPECT_NE(r2.output.find(fmt::format("{} evaluations reused", n)), std::string::npos) << r2.output;
+  std::size_t dirs2 = 0;
+  for (const auto& d : fs::directory_iterator(out + "/evals")) dirs2 += d.is_directory() ? 1 : 0;
+  EXPECT_EQ(dirs2, dirs);
+  EXPECT_EQ(read_json(out + "/calibration.json").at("best").at("e").at("value").get<double>(), e);
+}
+
+TEST(Calibration, BadCalibrationFilesExit2NamingFileLineAndKey) {
+  TempDir dir;
+  const std::string stand = kCal + "restitution-drop.yaml";
+  const std::string head = "name: bad\nstand: " + stand + "\n";
+  const std::string target = "targets:\n  - {name: r, summary: measurements.drop.restitution_ellipse, value: 0.15}\n";
+  struct Case {
+    const char* name;
+    std::string text;
+    std::vector<std::string> words;
+  };
+  const std::vector<Case> cases = {
+      {"a key path that does not exist",
+       head + "parameters:\n  - {name: e, key: interactions.0.restitutio, bounds: [0.1, 0.5]}\n" + target,
+       {"bad.yaml:4", "interactions.0.restitutio", "does not exist"}},
+      {"bounds reversed", head + "parameters:\n  - {name: e, key: interactions.0.restitution, bounds: [0.5, 0.1]}\n" + target,
+       {"bad.yaml:4", "bounds", "reversed"}},
+      {"a bound outside the valid range",
+       head + "parameters:\n  - {name: mu, key: interactions.0.sliding_friction, bounds: [-0.2, 0.5]}\n" + target,
+       {"bad.yaml:4", "bound -0.2", "sliding_friction"}},
+      {"a target without a value",
+       head + "parameters:\n  - {name: e, key: interactions.0.restitution, bounds: [0.1, 0.5]}\n"
+              "targets:\n  - {name: r, summary: measurements.drop.restitution_ellipse}\n",
+       {"bad.yaml:6", "target 'r' has no value"}},
+      {"a curve file that cannot be read",
+       head + "parameters:\n  - {name: e, key: interactions.0.restitution, bounds: [0.1, 0.5]}\n"
+              "targets:\n  - {name: c, curve: {file: nothere.csv, x: a, y: b}, output: press.csv}\n",
+       {"bad.yaml:6", "nothere.csv", "cannot read the curve file"}},
+      {"an unknown method",
+       head + "method: newton\nparameters:\n  - {name: e, key: interactions.0.restitution, bounds: [0.1, 0.5]}\n" + target,
+       {"bad.yaml:3", "unknown method 'newton'"}},
+      {"a stand that does not exist", "name: bad\nstand: nothere.yaml\nparameters: []\n" + target,
+       {"bad.yaml:2", "does not exist"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string f = dir.write("bad.yaml", c.text);
+    const std::string out = dir.file("out");
+    const Result r = run(dir, {"calibrate", f, "--out", out});
+    EXPECT_EQ(r.code, 2) << r.output;
+    for (const auto& w : c.words) EXPECT_NE(r.output.find(w), std::string::npos) << "'" << w << "' in: " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << "nothing is run or written for a refused file";
+  }
+}
+
+} // namespace
+} // namespace rubble::regression
