@@ -13,7 +13,9 @@ $(BUILD)/build.ninja: | deps
 build: deps $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+# the demo needs the program only; `make test` builds the rest (tests, benchmarks)
+demo: deps $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS) --target rubble
 	$(BUILD)/bin/rubble demo
 
 test: build

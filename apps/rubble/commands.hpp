@@ -41,7 +41,7 @@ struct RunCliOptions {
 /// `rubble run`: 0 on success, 130 when stopped by a signal (after writing a checkpoint).
 int run_scenario(const RunCliOptions& o);
 /// `rubble check`: validates and prints counts, Rayleigh times and the expected cost.
-int check_scenario(const std::string& file, const std::vector<std::string>& sets);
+int check_scenario(const std::string& file, const std::vector<std::string>& sets, const std::string& restart = {});
 /// `rubble psd`: sieve analysis, d50 and d80 of a product.csv.
 int psd_of_product(const std::string& file, double anchor);
 

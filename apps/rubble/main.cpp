@@ -1,6 +1,9 @@
 // rubble: discrete element method for rock breakage and crushing machines.
 #include <malloc.h>
 
+#include <cmath>
+#include <cstdlib>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -27,6 +30,41 @@ int set_threads(int n) {
 } // namespace rubble::app
 
 namespace {
+/// Validators that say, in rubble's words, what a bad command-line value is and what is accepted.
+CLI::Validator integer_at_least(long long min) {
+  return CLI::Validator(
+      [min](std::string& v) -> std::string {
+        char* end = nullptr;
+        const long long x = std::strtoll(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0') return fmt::format("'{}' is not a whole number (expected an integer >= {})", v, min);
+        if (x < min) return fmt::format("{} is too small (expected an integer >= {})", v, min);
+        return {};
+      },
+      fmt::format("integer >= {}", min));
+}
+CLI::Validator integer_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) -> std::string {
+        char* end = nullptr;
+        const long long x = std::strtoll(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0' || x < lo || x > hi)
+          return fmt::format("'{}' is not accepted (expected an integer from {} to {})", v, lo, hi);
+        return {};
+      },
+      fmt::format("integer {}..{}", lo, hi));
+}
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (v.empty() || *end != '\0' || !(x > 0) || !std::isfinite(x))
+          return fmt::format("'{}' is not accepted (expected a number > 0)", v);
+        return {};
+      },
+      "number > 0");
+}
+
 int list_materials() {
   const auto t = rubble::paper_material_library();
   fmt::print("{:<12} {:>10} {:>6} {:>8} {:>14}\n", "material", "E [Pa]", "nu", "rho", "T_R(r=1mm) [s]");
@@ -60,10 +98,10 @@ int main(int argc, char** argv) {
   r->add_option("file", run.file, "scenario file")->required();
   r->add_option("--out", run.out, "results folder (default rubble-out/<scenario name>)");
   r->add_option("--set", run.sets, "override a value: path.to.key=value (repeatable)");
-  r->add_option("--threads", run.threads, "OpenMP threads (0: default)")->check(CLI::NonNegativeNumber);
+  r->add_option("--threads", run.threads, "OpenMP threads (0: default)")->check(integer_at_least(0));
   r->add_option("--seed", run.seed, "random seed (overrides the file)");
   r->add_option("--replicates", run.replicates, "runs with seeds seed, seed+1, ...; mean and spread of every figure")
-      ->check(CLI::Range(1, 1000));
+      ->check(integer_in(1, 1000));
   r->add_option("--restart", run.restart, "continue from this checkpoint");
   r->add_flag("--quiet", run.quiet, "no progress output");
 
@@ -72,17 +110,19 @@ int main(int argc, char** argv) {
   auto* c = app.add_subcommand("check", "validate a scenario; print counts, Rayleigh times and the expected cost");
   c->add_option("file", check_file, "scenario file")->required();
   c->add_option("--set", check_sets, "override a value: path.to.key=value (repeatable)");
+  std::string check_restart;
+  c->add_option("--restart", check_restart, "also read and verify this checkpoint, as run --restart would");
 
   std::string psd_file;
   double psd_anchor = 1e-3;
   auto* p = app.add_subcommand("psd", "sieve analysis, d50 and d80 of a product.csv");
   p->add_option("file", psd_file, "product.csv of a run")->required();
-  p->add_option("--anchor", psd_anchor, "the sqrt(2) sieve series passes through this size [m]")->check(CLI::PositiveNumber);
+  p->add_option("--anchor", psd_anchor, "the sqrt(2) sieve series passes through this size [m]")->check(positive_number());
 
   rubble::app::DemoOptions demo;
   auto* d = app.add_subcommand("demo", "pour spheres into a box and let them settle");
-  d->add_option("--time", demo.seconds, "simulated time [s]")->check(CLI::PositiveNumber);
-  d->add_option("--threads", demo.threads, "OpenMP threads (0: default)")->check(CLI::NonNegativeNumber);
+  d->add_option("--time", demo.seconds, "simulated time [s]")->check(positive_number());
+  d->add_option("--threads", demo.threads, "OpenMP threads (0: default)")->check(integer_at_least(0));
   d->add_option("--seed", demo.seed, "random seed");
   d->add_option("--out", demo.out, "results folder (default rubble-out/demo)");
 
@@ -90,24 +130,24 @@ int main(int argc, char** argv) {
   auto* b = app.add_subcommand("bench", "reference workloads (see bench/README.md)");
   b->add_option("case", bench.kind, "workload: bed | drum")->required()->check(CLI::IsMember({"bed", "drum"}));
   b->add_option("file", bench.file, "particle file (id x y z radius), gzip or plain")->required();
-  b->add_option("--threads", bench.threads, "OpenMP threads")->check(CLI::PositiveNumber);
-  b->add_option("--steps", bench.steps, "timed steps")->check(CLI::PositiveNumber);
+  b->add_option("--threads", bench.threads, "OpenMP threads")->check(integer_at_least(1));
+  b->add_option("--steps", bench.steps, "timed steps")->check(integer_at_least(1));
   b->add_option("--warmup", bench.warmup, "untimed steps first (default: bed 10, drum 0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_at_least(0));
   b->add_option("--mesh", bench.mesh, "drum: the drum STL (default: shared/bench/liggghts/drum.stl)");
   b->add_option("--every", bench.every, "drum: print the drum's state every N timed steps (timed with them)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_at_least(0));
   b->add_option("--rolling", bench.rolling, "rolling friction: off | cdt | epsd2")
       ->check(CLI::IsMember({"off", "cdt", "epsd", "epsd2"}));
   b->add_option("--write", bench.write, "write the final state (id x y z radius) to this file");
-  b->add_option("--dt", bench.dt, "time step [s] (the reference case uses 1e-5)")->check(CLI::PositiveNumber);
+  b->add_option("--dt", bench.dt, "time step [s] (the reference case uses 1e-5)")->check(positive_number());
 
   rubble::app::StudyCliOptions study;
   auto* st = app.add_subcommand("study", "run a study file: variants x replicates as parallel runs, resumable, with a report");
   st->add_option("file", study.file, "study file (YAML)")->required();
   st->add_option("--profile", study.profile, "profile of the study file (default: full, the file as written)");
   st->add_option("--out", study.out, "study folder (default rubble-out/<name>[-<profile>])");
-  st->add_option("--cores", study.cores, "core budget (default: the file's cores)")->check(CLI::PositiveNumber);
+  st->add_option("--cores", study.cores, "core budget (default: the file's cores)")->check(integer_at_least(1));
   st->add_flag("--report-only", study.report_only, "run nothing; write the report of the runs that are there");
   st->add_flag("--quiet", study.quiet, "no progress output");
 
@@ -116,15 +156,29 @@ int main(int argc, char** argv) {
   ca->add_option("file", cal.file, "calibration file (YAML)")->required();
   ca->add_option("--profile", cal.profile, "profile of the calibration file (default: full)");
   ca->add_option("--out", cal.out, "folder (default rubble-out/<name>[-<profile>])");
-  ca->add_option("--cores", cal.cores, "core budget (default: the file's cores)")->check(CLI::PositiveNumber);
+  ca->add_option("--cores", cal.cores, "core budget (default: the file's cores)")->check(integer_at_least(1));
   ca->add_flag("--quiet", cal.quiet, "no progress output");
 
   auto* m = app.add_subcommand("materials", "list the built-in material library (paper Tables 3-5)");
 
-  CLI11_PARSE(app, argc, argv);
+  // bad command-line values are bad input: exit 2 with a message that names the option and
+  // what it accepts (CLI11's own exit codes stay for --help and --version)
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    const std::string sub = app.get_subcommands().empty() ? std::string() : app.get_subcommands().front()->get_name() + " ";
+    fmt::print(stderr, "rubble: {}\n(rubble {}--help lists the options)\n", e.what(), sub);
+    return 2;
+  }
   try {
     if (r->parsed()) return rubble::app::run_scenario(run);
-    if (c->parsed()) return rubble::app::check_scenario(check_file, check_sets);
+    if (c->parsed()) return rubble::app::check_scenario(check_file, check_sets, check_restart);
     if (p->parsed()) return rubble::app::psd_of_product(psd_file, psd_anchor);
     if (d->parsed()) return rubble::app::run_demo(demo);
     if (b->parsed()) return rubble::app::run_bench(bench);

@@ -2,6 +2,7 @@
 // worked out by hand, and bad input refused with exit status 2 naming file and line.
 #include "regression_support.hpp"
 
+#include <cstring>
 #include <fmt/format.h>
 
 using namespace rubble::regression;
@@ -117,3 +118,104 @@ TEST(PsdCommand, TrailingGarbageAndBadValuesNameFileAndLine) {
                     "require a finite diameter > 0 and mass >= 0, throwing '<file>:<line>: ...'.\n"
                  << got;
 }
+
+namespace rubble::regression {
+namespace {
+
+TEST(CommandLine, BadValuesExit2NamingTheOptionTheValueAndWhatIsAccepted) {
+  TempDir dir;
+  const std::string sc = kSource + "/examples/settling-box.yaml";
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"run", sc, "--threads", "-3"}, "rubble: --threads: -3 is too small (expected an integer >= 0)"},
+      {{"run", sc, "--threads", "two"}, "rubble: --threads: 'two' is not a whole number (expected an integer >= 0)"},
+      {{"run", sc, "--replicates", "0"}, "rubble: --replicates: '0' is not accepted (expected an integer from 1 to 1000)"},
+      {{"demo", "--time", "-1"}, "rubble: --time: '-1' is not accepted (expected a number > 0)"},
+      {{"bench", "bed", "x.xyz", "--steps", "0"}, "rubble: --steps: 0 is too small (expected an integer >= 1)"},
+      {{"study", "s.yaml", "--cores", "0"}, "rubble: --cores: 0 is too small (expected an integer >= 1)"},
+      {{"calibrate", "c.yaml", "--cores", "-1"}, "rubble: --cores: -1 is too small (expected an integer >= 1)"},
+      {{"run"}, "rubble: file is required"},
+      {{"run", sc, "--no-such-option"}, "rubble: The following argument was not expected: --no-such-option"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run(dir, c.args);
+    EXPECT_EQ(r.code, 2) << describe(c.args, r);
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << describe(c.args, r);
+  }
+  // --help and --version are not errors
+  EXPECT_EQ(run(dir, {"--version"}).code, 0);
+  EXPECT_EQ(run(dir, {"run", "--help"}).code, 0);
+}
+
+} // namespace
+} // namespace rubble::regression
+
+namespace rubble::regression {
+namespace {
+
+/// The text of the first "[error] ..." line of a program's output (without the timestamp).
+std::string error_line(const std::string& out) {
+  const auto p = out.find("[error] ");
+  if (p == std::string::npos) return {};
+  const auto e = out.find('\n', p);
+  return out.substr(p + 8, e == std::string::npos ? std::string::npos : e - p - 8);
+}
+
+TEST(Check, RefusesWhatRunRefusesWithTheSameMessage) {
+  // `rubble check` builds what a run builds before its first step: every case that run refuses
+  // at set-up, check refuses too, exit 2, with the same message; neither writes its output.
+  TempDir dir;
+  std::string bin(84, '\0');
+  const std::uint32_t n = 1000;
+  std::memcpy(bin.data() + 80, &n, 4);
+  bin += std::string(100, '\x01'); // 2 of the 1000 triangles
+  std::string noise;
+  for (int k = 0; k < 300; ++k) noise += static_cast<char>((k * 73 + 11) % 256);
+  struct Case {
+    const char* name;
+    std::string file, content, words;
+  };
+  const std::vector<Case> cases = {
+      {"random bytes", "noise.stl", noise, "noise.stl"},
+      {"binary STL truncated after 2 of 1000 triangles", "cut.stl", bin, "cut.stl"},
+      {"a NaN vertex", "nan.stl", "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 1 0\n"
+                                  "endloop\nendfacet\nendsolid s\n", "nan.stl"},
+      {"a degenerate triangle", "flat.stl", "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0 0 0\n"
+                                            "vertex 0 0 0\nendloop\nendfacet\nendsolid s\n", "flat.stl"},
+      {"no triangles", "empty.stl", "solid s\nendsolid s\n", "empty.stl"},
+      {"an OBJ face pointing at vertex 7 of 2", "bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n", "bad.obj"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    write_bytes(dir.file(c.file), c.content);
+    const std::string sc = dir.write("mesh.yaml", R"(name: mesh
+materials: {include: )" + kSource + R"(/materials/kghm-copper-ore.yaml}
+domain: {min: [-1, -1, -1], max: [1, 1, 1]}
+time: {step: 1e-5 s, end: 0.01 s}
+geometry:
+  - {name: part, type: mesh, material: cast_steel, file: )" + dir.file(c.file) + R"(}
+output: {vtk: false, plots: false}
+)");
+    const Result chk = run(dir, {"check", sc});
+    const Result rn = run(dir, {"run", sc, "--out", dir.file("out"), "--quiet"});
+    EXPECT_EQ(chk.code, 2) << chk.output;
+    EXPECT_EQ(rn.code, 2) << rn.output;
+    EXPECT_FALSE(error_line(chk.output).empty()) << chk.output;
+    EXPECT_EQ(error_line(chk.output), error_line(rn.output));
+    EXPECT_NE(error_line(chk.output).find(c.words), std::string::npos) << chk.output;
+  }
+  // a step too large for the smallest fragments breakage will make: refused at set-up
+  const std::string jaw = kSource + "/studies/doroszuk-krol-2022/lab-jaw-crusher.yaml";
+  const Result chk = run(dir, {"check", jaw, "--set", "time.step=5e-5 s"});
+  const Result rn = run(dir, {"run", jaw, "--set", "time.step=5e-5 s", "--out", dir.file("jaw"), "--quiet"});
+  EXPECT_EQ(chk.code, 2);
+  EXPECT_EQ(rn.code, 2);
+  EXPECT_NE(error_line(chk.output).find("dolomite fragments of d = 0.008 m"), std::string::npos) << chk.output;
+  EXPECT_EQ(error_line(chk.output), error_line(rn.output));
+}
+
+} // namespace
+} // namespace rubble::regression

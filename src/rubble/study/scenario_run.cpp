@@ -509,6 +509,11 @@ void ScenarioRun::read_checkpoint(const std::string& file) {
   if (!r.at_end()) r.fail("unexpected trailing data");
 }
 
+void ScenarioRun::check_setup() {
+  if (!opt_.restart.empty()) read_checkpoint(opt_.restart);
+  else sim_->setup();
+}
+
 RunResult ScenarioRun::run() {
   std::error_code ec;
   fs::create_directories(opt_.out_dir, ec);

@@ -58,6 +58,10 @@ public:
   ScenarioRun(Scenario sc, RunOptions opt);
   ~ScenarioRun();
   RunResult run();
+  /// Everything run() does before its first step, without writing anything: the set-up of a
+  /// fresh run (lists, checks), or reading and verifying the checkpoint of `RunOptions::restart`.
+  /// `rubble check` calls it, so it refuses what `run` would refuse, with the same message.
+  void check_setup();
 
   [[nodiscard]] const Simulation& simulation() const { return *sim_; }
   [[nodiscard]] const std::vector<ProductRecord>& product() const { return product_; }
