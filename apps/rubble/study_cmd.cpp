@@ -16,13 +16,26 @@ namespace fs = std::filesystem;
 namespace {
 std::atomic<bool> g_study_stop{false};
 extern "C" void on_study_signal(int) { g_study_stop.store(true); }
+
+/// This program, whose copies run the study's or calibration's runs, and the folder its
+/// helper scripts are installed in.
+fs::path self_exe() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the rubble program (/proc/self/exe)");
+  return exe;
+}
+
+/// Ctrl-C and SIGTERM stop the runs at their next step with a checkpoint.
+void stop_on_signals() {
+  std::signal(SIGINT, on_study_signal);
+  std::signal(SIGTERM, on_study_signal);
+}
 } // namespace
 
 int run_study_file(const StudyCliOptions& o) {
   const study::StudySpec spec = study::load_study(o.file, o.profile);
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the rubble program (/proc/self/exe)");
+  const fs::path exe = self_exe();
   study::StudyOptions so;
   so.out = o.out;
   so.exe = exe.string();
@@ -31,16 +44,13 @@ int run_study_file(const StudyCliOptions& o) {
   so.quiet = o.quiet;
   so.report_only = o.report_only;
   so.stop = &g_study_stop;
-  std::signal(SIGINT, on_study_signal);
-  std::signal(SIGTERM, on_study_signal);
+  stop_on_signals();
   return study::run_study(spec, so);
 }
 
 int run_calibrate_file(const CalibrateCliOptions& o) {
   const study::CalibrationSpec spec = study::load_calibration(o.file, o.profile);
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the rubble program (/proc/self/exe)");
+  const fs::path exe = self_exe();
   study::CalibrateOptions co;
   co.out = o.out;
   co.exe = exe.string();
@@ -48,8 +58,7 @@ int run_calibrate_file(const CalibrateCliOptions& o) {
   co.cores = o.cores;
   co.quiet = o.quiet;
   co.stop = &g_study_stop;
-  std::signal(SIGINT, on_study_signal);
-  std::signal(SIGTERM, on_study_signal);
+  stop_on_signals();
   return study::run_calibration(spec, co);
 }
 

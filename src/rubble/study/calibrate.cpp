@@ -24,6 +24,7 @@
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/yaml_node.hpp"
 #include "rubble/study/process.hpp"
+#include "rubble/study/study.hpp"
 
 namespace rubble::study {
 
@@ -182,14 +183,7 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
   if (auto m = root.get("method")) s.method = read_method(*m);
   // a profile changes the budget, not the problem
   if (profile != "full") {
-    const auto profs = root.get("profiles");
-    if (!profs || !profs->has(profile)) {
-      std::string names = "full";
-      if (profs)
-        for (const auto& k : profs->keys()) names += ", " + k;
-      throw InputError(fmt::format("{}: profile '{}' is not defined (profiles: {})", path, profile, names));
-    }
-    const YNode p = profs->at(profile);
+    const YNode p = select_profile(root, path, profile);
     p.allow_keys({"set", "replicates", "budget", "grid", "method", "scan"});
     if (auto st = p.get("set")) {
       const auto more = overrides_of(*st);

@@ -403,6 +403,21 @@ std::uint32_t ScenarioRun::fingerprint() const {
     }
     for (const auto& c : f.size_classes) w.put(c);
   }
+  // breakage decides the trajectory too (what breaks, when fragments may break again)
+  w.put(static_cast<std::uint8_t>(sc_.breakage.enabled));
+  w.put(sc_.breakage.min_fragment);
+  w.put(sc_.breakage.rebreak_after);
+  for (const auto& [name, p] : sc_.breakage.materials) { // field by field: no padding bytes
+    w.put_str(name);
+    for (double v : {p.gamma, p.e_inf, p.d0, p.phi, p.sigma, p.A, p.b, p.d_min, p.e_min, p.c_t, p.truncation_ratio,
+                     p.kp_kst, p.global_damping_time, p.global_damping_strength, p.local_damping_strength})
+      w.put(v);
+    w.put(static_cast<std::int32_t>(p.t10_form));
+    w.put(static_cast<std::int32_t>(p.t_family));
+    w.put(static_cast<std::int32_t>(p.max_progeny));
+    w.put(p.tn_alpha);
+    w.put(p.tn_beta);
+  }
   for (const auto& s : sc_.sinks) {
     w.put_str(s.type);
     w.put(s.point);

@@ -82,6 +82,17 @@ bool valid_name(const std::string& s) {
 
 } // namespace
 
+YNode select_profile(const YNode& root, const std::string& file, const std::string& profile) {
+  const auto profs = root.get("profiles");
+  if (!profs || !profs->has(profile)) {
+    std::string names = "full";
+    if (profs)
+      for (const auto& k : profs->keys()) names += ", " + k;
+    throw InputError(fmt::format("{}: profile '{}' is not defined (profiles: {})", file, profile, names));
+  }
+  return profs->at(profile);
+}
+
 StudySpec load_study(const std::string& path, const std::string& profile) {
   const YNode root = YNode::load_file(path);
   root.allow_keys({"name", "title", "cores", "threads_per_run", "scenarios", "variants", "profiles", "report"});
@@ -122,14 +133,7 @@ StudySpec load_study(const std::string& path, const std::string& profile) {
   }
   StudyProfile prof;
   if (profile != "full" || (root.has("profiles") && root.at("profiles").has("full"))) {
-    const auto profs = root.get("profiles");
-    if (!profs || !profs->has(profile)) {
-      std::string names = "full";
-      if (profs)
-        for (const auto& k : profs->keys()) names += ", " + k;
-      throw InputError(fmt::format("{}: profile '{}' is not defined (profiles: {})", path, profile, names));
-    }
-    const YNode p = profs->at(profile);
+    const YNode p = select_profile(root, path, profile);
     p.allow_keys({"replicates", "variants", "set"});
     if (auto r = p.get("replicates")) {
       prof.max_replicates = static_cast<int>(r->integer());

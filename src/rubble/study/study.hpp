@@ -32,6 +32,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rubble/io/yaml_node.hpp"
+
 namespace rubble::study {
 
 struct StudyScenario {
@@ -95,6 +97,10 @@ struct StudyOptions {
 /// Runs (or resumes) the study and writes its report. Returns the exit status: 0 when every
 /// run completed, 1 if a run failed, 130 when stopped by a signal (runs keep checkpoints).
 int run_study(const StudySpec& spec, const StudyOptions& opt);
+
+/// The `profiles.<profile>` map of a study or calibration file; InputError listing the
+/// profiles the file defines when it has none of that name.
+YNode select_profile(const YNode& root, const std::string& file, const std::string& profile);
 
 /// The last "t = a/b s" progress line of a run log, as a fraction a/b (-1 if none).
 double progress_from_log(const std::string& text);
