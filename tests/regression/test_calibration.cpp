@@ -170,6 +170,30 @@ TEST(Calibration, CalibrateResumesAndWritesItsOutputs) {
   EXPECT_EQ(read_json(out + "/calibration.json").at("best").at("e").at("value").get<double>(), e);
 }
 
+TEST(Calibration, PouringStandStage2SetsEveryTiedKeyToTheSameValue) {
+  // The paper's stage 2 on the pouring stand (quick profile: a 0.6 kg sample, one replicate,
+  // four evaluations): one rolling friction shared by the three cross pairs. Every run of every
+  // evaluation must carry the three keys at one value, and the poured mass must respond to it.
+  TempDir dir;
+  const std::string out = dir.file("cal");
+  const std::vector<std::string> args{"calibrate", kCal + "calibration-stage2.yaml", "--profile", "quick", "--out", out};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  const Csv ev = read_csv(out + "/evaluations.csv");
+  ASSERT_GE(ev.rows.size(), 3u);
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t k = 0; k < ev.rows.size(); ++k) {
+    const std::string v = ev.str(k, "mu_r_cross");
+    const std::string log = read_bytes(fmt::format("{}/evals/e{:04d}-r1/log.txt", out, k));
+    for (int pair : {3, 4, 5})
+      EXPECT_NE(log.find(fmt::format("interactions.{}.rolling_friction={}", pair, v)), std::string::npos)
+          << "evaluation " << k << " pair " << pair << " at " << v;
+    lo = std::min(lo, ev.num(k, "poured_mass"));
+    hi = std::max(hi, ev.num(k, "poured_mass"));
+  }
+  EXPECT_GT(hi - lo, 0.0) << "the poured mass does not depend on the cross pairs' rolling friction";
+}
+
 TEST(Calibration, BadCalibrationFilesExit2NamingFileLineAndKey) {
   TempDir dir;
   const std::string stand = kCal + "restitution-drop.yaml";
