@@ -125,17 +125,6 @@ int run_scenario(const RunCliOptions& o) {
 
 int check_scenario(const std::string& file, const std::vector<std::string>& sets, const std::string& restart) {
   const Scenario sc = load_scenario(file, sets);
-  {
-    // build everything a run builds before its first step (meshes and generators placed,
-    // particle files, feeders, parts and hinges, breakage and its step checks, measurements,
-    // the checkpoint given with --restart) and set it up; nothing is written
-    RunOptions ro;
-    ro.out_dir = (fs::temp_directory_path() / "rubble-check-unused").string();
-    ro.quiet = true;
-    ro.restart = restart;
-    ScenarioRun probe(sc, ro);
-    probe.check_setup();
-  }
   fmt::print("{}: scenario '{}' is valid\n", file, sc.name);
   fmt::print("  materials: {}; geometry: {} parts; feeds: {}; sinks: {}\n", sc.materials.size(), sc.geometry.size(),
              sc.feed.size(), sc.sinks.size());
@@ -200,6 +189,18 @@ int check_scenario(const std::string& file, const std::vector<std::string>& sets
     fmt::print("  error: the time step exceeds 40 % of the smallest Rayleigh time\n");
     return 2;
   }
+  {
+    // build everything a run builds before its first step (meshes and generators placed,
+    // particle files, feeders, parts and hinges, breakage and its step checks, measurements,
+    // the checkpoint given with --restart) and set it up; nothing is written
+    RunOptions ro;
+    ro.out_dir = (fs::temp_directory_path() / "rubble-check-unused").string();
+    ro.quiet = true;
+    ro.restart = restart;
+    ScenarioRun probe(sc, ro);
+    probe.check_setup();
+  }
+  fmt::print("  set-up: everything a run builds before its first step was built and checked\n");
   return 0;
 }
 

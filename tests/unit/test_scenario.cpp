@@ -76,7 +76,7 @@ const char* const kBuiltinNames = "sandstone, shale, dolomite, cast_steel, plexi
 const char* const kFeedKeys = "name, region, rate, total_mass, start, stop, insert_every, velocity, lithology, "
                               "size_classes, max_attempts";
 const char* const kRootKeys = "name, seed, materials, interactions, domain, gravity, time, contact, geometry, particles, "
-                              "feed, sinks, output, analysis, breakage";
+                              "feed, sinks, output, analysis, breakage, measure";
 
 // The base scenario: one section per line, so a case replaces one line and knows its number.
 const std::vector<std::pair<std::string, std::string>> kBase = {

@@ -131,7 +131,7 @@ TEST(Units, UnknownUnitListsTheAcceptedOnes) {
   EXPECT_EQ(message_of("100 kHz", Dimension::AngularVelocity),
             "'100 kHz': unknown unit 'kHz' (expected rad/s, rpm, deg/s)");
   EXPECT_EQ(message_of("100 Hz", Dimension::AngularVelocity),
-            "'100 Hz': 'Hz' is a unit of frequency, expected a unit of angular velocity (rad/s, rpm)");
+            "'100 Hz': 'Hz' is a unit of frequency, expected a unit of angular velocity (rad/s, rpm, deg/s)");
 }
 
 TEST(Units, UnitOfAnotherDimensionIsNamed) {
@@ -144,7 +144,7 @@ TEST(Units, UnitOfAnotherDimensionIsNamed) {
   EXPECT_EQ(message_of("2130 kg", Dimension::Density),
             "'2130 kg': 'kg' is a unit of mass, expected a unit of density (kg/m3, kg/m^3, g/cm3, g/cm^3, t/m3, t/m^3)");
   EXPECT_EQ(message_of("740 rad", Dimension::AngularVelocity),
-            "'740 rad': 'rad' is a unit of angle, expected a unit of angular velocity (rad/s, rpm)");
+            "'740 rad': 'rad' is a unit of angle, expected a unit of angular velocity (rad/s, rpm, deg/s)");
   EXPECT_EQ(message_of("0.3 mm", Dimension::Dimensionless),
             "'0.3 mm': 'mm' is a unit of length, expected a unit of a pure number (1)");
 }

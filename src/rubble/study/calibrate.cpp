@@ -43,22 +43,29 @@ std::string read_text(const fs::path& p) {
 }
 
 /// Whether a dotted key path (numbers index lists) names an existing value of a YAML tree.
-bool key_exists(YAML::Node node, const std::string& path) {
+/// Walks with const access and Node::reset: yaml-cpp's `node = child` would overwrite the tree,
+/// and a non-const `node[key]` would create the key.
+bool key_exists(const YAML::Node& root, const std::string& path) {
+  YAML::Node cur;
+  cur.reset(root);
   std::stringstream ss(path);
   std::string part;
   while (std::getline(ss, part, '.')) {
     if (part.empty()) return false;
-    if (node.IsSequence()) {
+    const YAML::Node& c = cur;
+    YAML::Node next;
+    if (c.IsSequence()) {
       char* end = nullptr;
       const long k = std::strtol(part.c_str(), &end, 10);
-      if (*end != '\0' || k < 0 || static_cast<std::size_t>(k) >= node.size()) return false;
-      node = node[static_cast<std::size_t>(k)];
-    } else if (node.IsMap()) {
-      if (!node[part]) return false;
-      node = node[part];
+      if (*end != '\0' || k < 0 || static_cast<std::size_t>(k) >= c.size()) return false;
+      next.reset(c[static_cast<std::size_t>(k)]);
+    } else if (c.IsMap()) {
+      if (!c[part]) return false;
+      next.reset(c[part]);
     } else {
       return false;
     }
+    cur.reset(next);
   }
   return true;
 }
