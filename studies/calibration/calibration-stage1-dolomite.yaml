@@ -24,5 +24,7 @@ cores: 2
 profiles:
   # the pipeline in a few minutes: a smaller sample, one replicate, few evaluations
   quick: {set: ["feed.0.total_mass=0.6 kg", "time.end=2.4 s"], replicates: 1, budget: 6, scan: false}
+  # identifiability in about half an hour on 2 cores: the full sample, one replicate (seed 1)
+  identify: {replicates: 1, budget: 12}
   # the paper's hand-run sweep of 0.1-0.9, as a map of the objective
   grid: {method: grid, grid: 9, replicates: 1}
