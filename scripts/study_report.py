@@ -65,6 +65,15 @@ class StudyError(Exception):
         self.what = what
 
 
+def shown_path(path):
+    """A path as the report shows it: relative to the current folder when it lies below it (so
+    a committed report does not carry the machine's absolute paths), else as it is."""
+    if not isinstance(path, str) or not os.path.isabs(path):
+        return path
+    rel = os.path.relpath(path)
+    return path if rel.startswith("..") else rel
+
+
 def warn(msg):
     """A problem with one run or one input file that the report works around."""
     print(f"study_report: warning: {msg}", file=sys.stderr)
@@ -741,7 +750,7 @@ class Study:
         d = self.doc
         d.h(1, title)
         done = self.usable_runs()
-        d.items([f"study: {s.get('name', '–')}" + (f" ({s['file']})" if s.get("file") else ""),
+        d.items([f"study: {s.get('name', '–')}" + (f" ({shown_path(s['file'])})" if s.get("file") else ""),
                  f"profile: {s.get('profile', '–')}, cores: {s.get('cores', '–')}",
                  f"wall time of the study: {fmt_duration(num(s.get('wall_time_s')))}",
                  f"runs: {len(self.runs)}, done with data: {len(done)}"])
@@ -809,7 +818,7 @@ class Study:
                     text = fh.read()
             except OSError:
                 continue
-            self.doc.h(2, f"Assumptions ({name})")
+            self.doc.h(2, f"Assumptions ({shown_path(name)})")
             # Shift the file's headings below the report's own section headings.
             lines = [("##" + ln) if ln.startswith("#") else ln for ln in text.splitlines()]
             self.doc.md("\n".join(lines))
