@@ -51,6 +51,15 @@ Measurements::Measurements(std::vector<MeasureSpec> specs, const Simulation& sim
   piston_.resize(specs_.size());
 }
 
+const std::unordered_map<std::uint64_t, std::size_t>& Measurements::slots(
+    const std::vector<std::uint64_t>& ids, std::unordered_map<std::uint64_t, std::size_t>& map) {
+  if (map.size() != ids.size()) {
+    map.clear();
+    for (std::size_t s = 0; s < ids.size(); ++s) map[ids[s]] = s;
+  }
+  return map;
+}
+
 void Measurements::after_step(const Simulation& sim) {
   time_ = sim.time();
   const ParticleStore& ps = sim.particles();
@@ -72,8 +81,7 @@ void Measurements::after_step(const Simulation& sim) {
         }
         continue;
       }
-      std::unordered_map<std::uint64_t, std::size_t> slot;
-      for (std::size_t s = 0; s < rb.id.size(); ++s) slot[rb.id[s]] = s;
+      const auto& slot = slots(rb.id, rb.slot);
       const Vec3 up = norm(gravity_) > 0 ? (-1.0 / norm(gravity_)) * gravity_ : Vec3{0, 0, 1};
       for (std::size_t i = 0; i < ps.size(); ++i) {
         if (ps.removed(static_cast<Index>(i))) continue;
@@ -119,8 +127,7 @@ void Measurements::after_step(const Simulation& sim) {
         }
         continue;
       }
-      std::unordered_map<std::uint64_t, std::size_t> slot;
-      for (std::size_t s = 0; s < on.id.size(); ++s) slot[on.id[s]] = s;
+      const auto& slot = slots(on.id, on.slot);
       for (std::size_t i = 0; i < ps.size() && !on.found; ++i) {
         if (ps.removed(static_cast<Index>(i))) continue;
         const auto it = slot.find(ps.id()[i]);
@@ -321,6 +328,7 @@ void Measurements::load(BinaryReader& r) {
     rb.id = r.get_vec<std::uint64_t>();
     for (auto* v : {&rb.x0, &rb.xc, &rb.vin, &rb.xlo, &rb.xap, &rb.vlo}) *v = r.get_vec<Vec3>();
     rb.phase = r.get_vec<std::int32_t>();
+    rb.slot.clear();
     Onset& on = onset_[k];
     on.started = r.get<std::uint8_t>() != 0;
     on.found = r.get<std::uint8_t>() != 0;
@@ -329,6 +337,7 @@ void Measurements::load(BinaryReader& r) {
     on.ratio = r.get<double>();
     on.id = r.get_vec<std::uint64_t>();
     on.ref = r.get_vec<Vec3>();
+    on.slot.clear();
     Piston& p = piston_[k];
     p.d0 = r.get<Vec3>();
     p.have_d0 = r.get<std::uint8_t>() != 0;

@@ -23,6 +23,7 @@
 ///    and whether the particle rolled or slid.
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -58,12 +59,14 @@ private:
     std::vector<std::uint64_t> id;
     std::vector<Vec3> x0, xc, vin, xlo, xap, vlo; // start, contact start, impact velocity, lift-off, apex, lift-off velocity
     std::vector<std::int32_t> phase;         // 0 falling, 1 in contact, 2 rising, 3 done
+    std::unordered_map<std::uint64_t, std::size_t> slot; // id -> sample, derived from id
   };
   struct Onset {
     bool started = false, found = false;
     double time = 0, angle = 0, ratio = 0; // ratio: rolling speed / sliding speed at onset
     std::vector<std::uint64_t> id;
     std::vector<Vec3> ref;                 // rest-frame positions at the start
+    std::unordered_map<std::uint64_t, std::size_t> slot; // id -> sample, derived from id
   };
   struct Piston {
     Vec3 d0;
@@ -79,6 +82,10 @@ private:
   std::vector<Piston> piston_;
   double time_ = 0;
   Vec3 gravity_;
+  /// The id -> sample map of `ids`, built when it is missing (after the samples are taken, or
+  /// after a checkpoint is read).
+  static const std::unordered_map<std::uint64_t, std::size_t>& slots(const std::vector<std::uint64_t>& ids,
+                                                                      std::unordered_map<std::uint64_t, std::size_t>& map);
 };
 
 } // namespace rubble

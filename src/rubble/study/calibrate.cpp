@@ -35,13 +35,6 @@ namespace {
 
 std::string num17(double v) { return fmt::format("{:.17g}", v); }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// Whether a dotted key path (numbers index lists) names an existing value of a YAML tree.
 /// Walks with const access and Node::reset: yaml-cpp's `node = child` would overwrite the tree,
 /// and a non-const `node[key]` would create the key.
@@ -140,16 +133,6 @@ std::optional<double> json_path(const json& j, const std::string& path) {
   return p->get<double>();
 }
 
-std::vector<std::string> overrides_of(const YNode& n) {
-  std::vector<std::string> out;
-  for (const auto& i : n.items(true)) {
-    const std::string s = i.str();
-    if (s.find('=') == std::string::npos) i.fail(fmt::format("'{}' is not an override: expected path.to.key=value", s));
-    out.push_back(s);
-  }
-  return out;
-}
-
 } // namespace
 
 CalibrationSpec load_calibration(const std::string& path, const std::string& profile) {
@@ -164,7 +147,7 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
   const fs::path stand = root.at("stand").str();
   s.stand = (stand.is_relative() ? base / stand : stand).lexically_normal().string();
   if (!fs::exists(s.stand)) root.at("stand").fail(fmt::format("stand scenario '{}' does not exist", s.stand));
-  if (auto st = root.get("set")) s.set = overrides_of(*st);
+  if (auto st = root.get("set")) s.set = read_overrides(*st);
   auto read_int = [&](const YNode& n, const char* what, int min) {
     const long long v = n.integer();
     if (v < min) n.fail(fmt::format("{} must be >= {}, got {}", what, min, v));
@@ -193,7 +176,7 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
     const YNode p = select_profile(root, path, profile);
     p.allow_keys({"set", "replicates", "budget", "grid", "method", "scan"});
     if (auto st = p.get("set")) {
-      const auto more = overrides_of(*st);
+      const auto more = read_overrides(*st);
       s.set.insert(s.set.end(), more.begin(), more.end());
     }
     if (auto r = p.get("replicates")) s.replicates = read_int(*r, "replicates", 1);
@@ -316,6 +299,17 @@ double calibration_objective(const CalibrationSpec& spec, const std::vector<doub
 }
 
 namespace {
+
+/// The file's overrides, then every parameter (and its tied keys) at theta: what one run of an
+/// evaluation sets, and what calibrated.yaml is made from.
+std::vector<std::string> overrides_at(const CalibrationSpec& s, const std::vector<double>& theta) {
+  std::vector<std::string> sets = s.set;
+  for (std::size_t p = 0; p < s.parameters.size(); ++p) {
+    sets.push_back(s.parameters[p].key + "=" + num17(theta[p]));
+    for (const auto& k : s.parameters[p].tied) sets.push_back(k + "=" + num17(theta[p]));
+  }
+  return sets;
+}
 
 struct Evaluation {
   std::vector<double> theta;
@@ -498,12 +492,7 @@ public:
     j["wall_time_s"] = wall;
     write_file_atomic((out_ / "calibration.json").string(), j.dump(2) + "\n");
     // calibrated.yaml: the stand's material library at the best parameters
-    std::vector<std::string> sets = s_.set;
-    for (std::size_t p = 0; p < s_.parameters.size(); ++p) {
-      sets.push_back(s_.parameters[p].key + "=" + num17(b.theta[p]));
-      for (const auto& k : s_.parameters[p].tied) sets.push_back(k + "=" + num17(b.theta[p]));
-    }
-    const Scenario sc = load_scenario(s_.stand, sets);
+    const Scenario sc = load_scenario(s_.stand, overrides_at(s_, b.theta));
     std::string y = fmt::format("# Calibrated by `rubble calibrate {}` ({} evaluations, objective {:.4g}).\n"
                                 "# The stand's whole material table at the best parameters; include it from a scenario:\n"
                                 "#   materials: {{include: calibrated.yaml}}\n",
@@ -539,17 +528,9 @@ private:
     std::vector<std::string> a = {"run", s_.stand, "--out", run_dir(eval, rep).string(), "--seed",
                                   std::to_string(s_.seed + static_cast<std::uint64_t>(rep)), "--threads", "1",
                                   "--set", "output.plots=false", "--set", "output.vtk=false"};
-    for (const auto& o : s_.set) {
+    for (const auto& o : overrides_at(s_, evals[eval].theta)) {
       a.push_back("--set");
       a.push_back(o);
-    }
-    for (std::size_t p = 0; p < s_.parameters.size(); ++p) {
-      a.push_back("--set");
-      a.push_back(s_.parameters[p].key + "=" + num17(evals[eval].theta[p]));
-      for (const auto& k : s_.parameters[p].tied) {
-        a.push_back("--set");
-        a.push_back(k + "=" + num17(evals[eval].theta[p]));
-      }
     }
     return a;
   }
@@ -558,7 +539,7 @@ private:
     const fs::path dir = run_dir(eval, rep);
     json sm;
     try {
-      sm = json::parse(read_text(dir / "summary.json"));
+      sm = json::parse(read_text((dir / "summary.json").string()));
     } catch (const std::exception&) {
       e.failed = true;
       failed_ = true;

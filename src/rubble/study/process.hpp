@@ -15,6 +15,9 @@ namespace rubble::study {
 /// when the log cannot be opened or fork fails.
 pid_t launch(const std::string& exe, const std::vector<std::string>& args, const std::string& log);
 
+/// The whole content of a file (empty when it cannot be read): run records, summaries.
+std::string read_text(const std::string& path);
+
 /// Exit status of a finished child from waitpid's status: its exit code, or 128 + signal.
 int exit_code(int wait_status);
 

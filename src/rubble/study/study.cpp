@@ -63,7 +63,15 @@ json to_json(const YAML::Node& n, const fs::path& base, const std::string& key =
   return s;
 }
 
-std::vector<std::string> string_list(const YNode& n) {
+bool valid_name(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+  }) && s[0] != '.';
+}
+
+} // namespace
+
+std::vector<std::string> read_overrides(const YNode& n) {
   std::vector<std::string> out;
   for (const auto& i : n.items(true)) {
     if (!i.is_scalar()) i.fail("expected a path.to.key=value override");
@@ -73,14 +81,6 @@ std::vector<std::string> string_list(const YNode& n) {
   }
   return out;
 }
-
-bool valid_name(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-  }) && s[0] != '.';
-}
-
-} // namespace
 
 YNode select_profile(const YNode& root, const std::string& file, const std::string& profile) {
   const auto profs = root.get("profiles");
@@ -121,7 +121,7 @@ StudySpec load_study(const std::string& path, const std::string& profile) {
     const fs::path f = e.at("file").str();
     sc.file = (f.is_relative() ? base / f : f).lexically_normal().string();
     if (!fs::exists(sc.file)) e.at("file").fail(fmt::format("scenario file '{}' does not exist", sc.file));
-    if (auto st = e.get("set")) sc.set = string_list(*st);
+    if (auto st = e.get("set")) sc.set = read_overrides(*st);
     sc.cost = e.quantity("cost", Dimension::Dimensionless, 0.0);
     try {
       sc.seed = load_scenario(sc.file).seed;
@@ -145,7 +145,7 @@ StudySpec load_study(const std::string& path, const std::string& profile) {
       for (const auto& k : st->keys()) {
         const bool known = std::any_of(s.scenarios.begin(), s.scenarios.end(), [&](const auto& x) { return x.name == k; });
         if (!known) st->at(k).fail(fmt::format("'{}' is not one of the study's scenarios", k));
-        prof.set[k] = string_list(st->at(k));
+        prof.set[k] = read_overrides(st->at(k));
       }
     }
   }
@@ -160,7 +160,7 @@ StudySpec load_study(const std::string& path, const std::string& profile) {
     sv.scenario = v.at("scenario").str();
     if (std::none_of(s.scenarios.begin(), s.scenarios.end(), [&](const auto& x) { return x.name == sv.scenario; }))
       v.at("scenario").fail(fmt::format("'{}' is not one of the study's scenarios", sv.scenario));
-    if (auto st = v.get("set")) sv.set = string_list(*st);
+    if (auto st = v.get("set")) sv.set = read_overrides(*st);
     if (auto r = v.get("replicates")) {
       sv.replicates = static_cast<int>(r->integer());
       if (sv.replicates < 1) r->fail(fmt::format("replicates must be >= 1, got {}", sv.replicates));
@@ -255,13 +255,6 @@ struct RunState {
   bool restart = false;
 };
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string tail_text(const fs::path& p, std::size_t n) {
   std::ifstream in(p, std::ios::binary | std::ios::ate);
   if (!in) return {};
@@ -304,7 +297,7 @@ void inspect(RunState& rs, const fs::path& out) {
   }
   json rec;
   try {
-    rec = json::parse(read_text(dir / "run.json"));
+    rec = json::parse(read_text((dir / "run.json").string()));
   } catch (const std::exception&) {
     fs::remove_all(dir, ec);
     return;
@@ -315,7 +308,7 @@ void inspect(RunState& rs, const fs::path& out) {
   }
   if (fs::exists(dir / "summary.json")) {
     try {
-      const json s = json::parse(read_text(dir / "summary.json"));
+      const json s = json::parse(read_text((dir / "summary.json").string()));
       if (s.value("completed", false)) {
         rs.status = Status::Done;
         rs.progress = 1;
@@ -403,7 +396,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
   double prior_wall = 0;
   if (fs::exists(out / "study.json")) {
     try {
-      prior_wall = json::parse(read_text(out / "study.json")).value("wall_time_s", 0.0);
+      prior_wall = json::parse(read_text((out / "study.json").string())).value("wall_time_s", 0.0);
     } catch (const std::exception&) {
     }
   }

@@ -98,6 +98,10 @@ struct StudyOptions {
 /// run completed, 1 if a run failed, 130 when stopped by a signal (runs keep checkpoints).
 int run_study(const StudySpec& spec, const StudyOptions& opt);
 
+/// A `set:` entry of a study or calibration file: one or a list of `path.to.key=value`
+/// overrides; anything else fails naming the file, line and value.
+std::vector<std::string> read_overrides(const YNode& n);
+
 /// The `profiles.<profile>` map of a study or calibration file; InputError listing the
 /// profiles the file defines when it has none of that name.
 YNode select_profile(const YNode& root, const std::string& file, const std::string& profile);
