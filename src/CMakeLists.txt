@@ -27,6 +27,7 @@ add_library(rubble_core STATIC
   rubble/study/study.cpp
   rubble/study/process.cpp
   rubble/study/calibrate.cpp
+  rubble/study/quadratic_fit.cpp
   rubble/geometry/obj.cpp
   rubble/geometry/generators.cpp
   rubble/geometry/generator_table.cpp

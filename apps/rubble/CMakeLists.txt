@@ -1,4 +1,4 @@
-add_executable(rubble main.cpp demo.cpp bench_cmd.cpp run_cmd.cpp study_cmd.cpp)
+add_executable(rubble main.cpp demo.cpp bench_cmd.cpp run_cmd.cpp check_cmd.cpp study_cmd.cpp)
 target_link_libraries(rubble PRIVATE rubble_core CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}"
                                           RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}") # bench finds shared/

@@ -40,8 +40,11 @@ struct RunCliOptions {
 };
 /// `rubble run`: 0 on success, 130 when stopped by a signal (after writing a checkpoint).
 int run_scenario(const RunCliOptions& o);
-/// `rubble check`: validates and prints counts, Rayleigh times and the expected cost.
-int check_scenario(const std::string& file, const std::vector<std::string>& sets, const std::string& restart = {});
+/// `rubble check`: a scenario, a study or a calibration file (told apart by their keys) is
+/// read and set up as its run would be, with the same errors; prints counts per material and
+/// size, Rayleigh times, the parts and the expected cost. Writes nothing.
+int check_file(const std::string& file, const std::vector<std::string>& sets, const std::string& restart = {},
+               const std::string& profile = "full");
 /// `rubble psd`: sieve analysis, d50 and d80 of a product.csv.
 int psd_of_product(const std::string& file, double anchor);
 

@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
   r->add_option("--out", run.out, "results folder (default rubble-out/<scenario name>)");
   r->add_option("--set", run.sets, "override a value: path.to.key=value (repeatable)");
   r->add_option("--threads", run.threads, "OpenMP threads (0: default)")->check(integer_at_least(0));
-  r->add_option("--seed", run.seed, "random seed (overrides the file)");
+  r->add_option("--seed", run.seed, "random seed (overrides the file)")->check(integer_at_least(0));
   r->add_option("--replicates", run.replicates, "runs with seeds seed, seed+1, ...; mean and spread of every figure")
       ->check(integer_in(1, 1000));
   r->add_option("--restart", run.restart, "continue from this checkpoint");
@@ -107,8 +107,11 @@ int main(int argc, char** argv) {
 
   std::string check_file;
   std::vector<std::string> check_sets;
-  auto* c = app.add_subcommand("check", "validate a scenario; print counts, Rayleigh times and the expected cost");
-  c->add_option("file", check_file, "scenario file")->required();
+  std::string check_profile = "full";
+  auto* c = app.add_subcommand("check", "set up a scenario, study or calibration as its run would, without running; "
+                                        "print counts, Rayleigh times, parts and the expected cost");
+  c->add_option("file", check_file, "scenario, study or calibration file")->required();
+  c->add_option("--profile", check_profile, "profile of a study or calibration file (default: full)");
   c->add_option("--set", check_sets, "override a value: path.to.key=value (repeatable)");
   std::string check_restart;
   c->add_option("--restart", check_restart, "also read and verify this checkpoint, as run --restart would");
@@ -123,7 +126,7 @@ int main(int argc, char** argv) {
   auto* d = app.add_subcommand("demo", "pour spheres into a box and let them settle");
   d->add_option("--time", demo.seconds, "simulated time [s]")->check(positive_number());
   d->add_option("--threads", demo.threads, "OpenMP threads (0: default)")->check(integer_at_least(0));
-  d->add_option("--seed", demo.seed, "random seed");
+  d->add_option("--seed", demo.seed, "random seed")->check(integer_at_least(0));
   d->add_option("--out", demo.out, "results folder (default rubble-out/demo)");
 
   rubble::app::BenchOptions bench;
@@ -178,7 +181,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (r->parsed()) return rubble::app::run_scenario(run);
-    if (c->parsed()) return rubble::app::check_scenario(check_file, check_sets, check_restart);
+    if (c->parsed()) return rubble::app::check_file(check_file, check_sets, check_restart, check_profile);
     if (p->parsed()) return rubble::app::psd_of_product(psd_file, psd_anchor);
     if (d->parsed()) return rubble::app::run_demo(demo);
     if (b->parsed()) return rubble::app::run_bench(bench);

@@ -1,30 +1,48 @@
 # Stage 1 of the paper's friction calibration (section 2.2): the dolomite-dolomite pair's sliding
-# and rolling friction from the pouring stand filled with dolomite alone (pouring-stand.yaml),
-# fitted to the poured mass and the flow time.
+# and rolling friction, from the pouring stand filled with dolomite alone (pouring-stand.yaml:
+# the poured mass and the flow time, the paper's two numbers) together with the inclined plane
+# (inclined-plane.yaml: a dolomite sphere on a dolomite plate), run twice:
+#  * roll: the sphere as it is; it starts to move at tan(angle) = min(mu_r, mu_s);
+#  * slide: the sample cannot roll (the pair's rolling friction 5, a stand for the paper's
+#    flat-faced samples); it slides at tan(angle) = mu_s.
+# Why: the pouring stand's two numbers do not separate the two frictions. Measured: a fit to
+# them alone, started away from Table 5, ended at mu_s 0.448, mu_r 0.742 for dolomite (Table 5:
+# 0.6, 0.4), with the same poured mass and flow time; with the rolling incline added, mu_r was
+# pinned but mu_s ran to its bound (0.9), the pour being nearly blind to it at fixed mu_r
+# (docs/calibration.md).
 #   build/bin/rubble calibrate studies/calibration/calibration-stage1-dolomite.yaml
-# TARGETS: as shipped, rubble's own readings of the stand at Table 5's values (the mean of
-# seeds 1-3, from make-synthetic-targets.sh), so the calibration must give Table 5 back
-# (an identifiability check): poured 1.5377 kg (sd 0.0549 over the seeds), flow time 1.2448 s (sd 0.0676);
-# the uncertainties are those sd over sqrt(3). Put the laboratory's poured mass and flow time here instead.
+# TARGETS: as shipped, rubble's own readings of the stands at Table 5's values, so the
+# calibration must give Table 5 back (an identifiability check). Pouring stand (the mean of
+# seeds 1-3, from make-synthetic-targets.sh): poured 1.5377 kg (sd 0.0549 over the seeds), flow time 1.2448 s (sd 0.0676);
+# Incline (no randomness: one run an evaluation): the sphere rolled at 22.142 deg; the sample
+# that cannot roll slid at 31.248 deg.
+# Put the laboratory's poured mass, flow time and onset angles here instead.
 name: stage1-dolomite
-stand: pouring-stand.yaml
-set: ["feed.0.lithology={dolomite: 1}"]
+stands:
+  - {name: pour, file: pouring-stand.yaml, set: ["feed.0.lithology={dolomite: 1}"]}
+  - {name: roll, file: inclined-plane.yaml, replicates: 1,
+     set: [geometry.0.material=dolomite, particles.0.material=dolomite, time.end=22 s]}   # 22 s: to 42 deg, tan = 0.9
+  - {name: slide, file: inclined-plane.yaml, replicates: 1,
+     set: [geometry.0.material=dolomite, particles.0.material=dolomite, time.end=22 s, interactions.0.rolling_friction=5]}
 parameters:
   - {name: mu_s, key: interactions.0.sliding_friction, bounds: [0.1, 0.9], start: 0.3}
-  - {name: mu_r, key: interactions.0.rolling_friction, bounds: [0.1, 0.9], start: 0.7}
+  - {name: mu_r, key: interactions.0.rolling_friction, bounds: [0.1, 0.9], start: 0.7, stands: [pour, roll]}
 targets:
-  - {name: poured_mass, summary: measurements.lower.mass_kg, value: 1.5377, uncertainty: 0.032}
-  - {name: flow_time, summary: measurements.lower.flow_time_s, value: 1.2448, uncertainty: 0.039}
+  - {stand: pour, name: poured_mass, summary: measurements.lower.mass_kg, value: 1.5377, uncertainty: 0.032}
+  - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 1.2448, uncertainty: 0.039}
+  - {stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: 22.142, uncertainty: 0.1}
+  - {stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: 31.248, uncertainty: 0.1}
 objective: relative
 replicates: 3
 seed: 1
 method: bobyqa
+presearch: 4   # a 4 x 4 grid first (0.1, 0.37, 0.63, 0.9): the optimiser starts at its best
 budget: 24
 cores: 2
 profiles:
   # the pipeline in a few minutes: a smaller sample, one replicate, few evaluations
-  quick: {set: ["feed.0.total_mass=0.6 kg", "time.end=2.4 s"], replicates: 1, budget: 6, scan: false}
-  # identifiability in about half an hour on 2 cores: the full sample, one replicate (seed 1)
-  identify: {replicates: 1, budget: 12}
+  quick: {set: {pour: ["feed.0.total_mass=0.6 kg", "time.end=2.4 s"]}, replicates: 1, budget: 6, scan: false}
+  # identifiability in well under an hour on 2 cores: the full sample, one replicate (seed 1)
+  identify: {replicates: 1, budget: 16}
   # the paper's hand-run sweep of 0.1-0.9, as a map of the objective
   grid: {method: grid, grid: 9, replicates: 1}

@@ -16,8 +16,11 @@
 name: inclined-plane
 seed: 1
 materials: {include: ../../materials/kghm-copper-ore.yaml}
-interactions:   # the pair the stand measures (Table 5), so that a calibration can set it by key
-  - {materials: [dolomite, dolomite], restitution: 0.116, sliding_friction: 0.6, rolling_friction: 0.4}
+interactions:   # the pairs the stand can measure (Table 5), in pouring-stand.yaml's order, so that a
+                # calibration sets the same key in both (sample and plate of one rock: that rock's pair)
+  - {materials: [dolomite, dolomite],   restitution: 0.116, sliding_friction: 0.6, rolling_friction: 0.4}
+  - {materials: [sandstone, sandstone], restitution: 0.145, sliding_friction: 0.8, rolling_friction: 0.2}
+  - {materials: [shale, shale],         restitution: 0.096, sliding_friction: 0.7, rolling_friction: 0.7}
 contact: {model: hertz_mindlin, rolling: epsd2}
 domain: {min: [-0.4, -0.3, -0.4], max: [0.4, 0.3, 0.4]}
 time: {step: 2e-5 s, end: 17 s}
@@ -30,7 +33,7 @@ geometry:
     motion:
       - rotate: {axis: [0, -1, 0], point: [-0.15, 0, 0], speed: 2 deg/s, start: 0.2 s}
 particles:
-  - {file: incline-sample.xyz}
+  - {file: incline-sample.xyz, material: dolomite}   # particles.0.material=sandstone for another rock
 measure:
   - {name: onset, type: onset, part: plate, threshold: 0.2 mm, start: 0.2 s}
 output: {every: 0.05 s, vtk: false, plots: false}

@@ -17,6 +17,7 @@ add_executable(test_regression
   test_replicates.cpp
   test_study.cpp
   test_calibration.cpp
+  test_bad_inputs.cpp
 )
 target_link_libraries(test_regression PRIVATE rubble_core GTest::gtest_main)
 target_compile_options(test_regression PRIVATE -Wall -Wextra)
@@ -26,6 +27,7 @@ target_compile_definitions(test_regression PRIVATE
 add_dependencies(test_regression rubble)
 gtest_discover_tests(test_regression
   DISCOVERY_TIMEOUT 60
+  NO_PRETTY_VALUES # test names without the "# GetParam() = ..." suffix
   PROPERTIES LABELS regression ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE" TIMEOUT 300)
 
 # The study report (scripts/study_report.py) on a synthetic study folder with known numbers:

@@ -104,6 +104,47 @@ TEST(Calibration, PouredMonodisperseFillHasARandomPackingAwayFromTheWalls) {
   EXPECT_GT(whole, 0.45);
 }
 
+TEST(Calibration, HeapMeasurementReadsTheAngleOfAConeOfSpheres) {
+  // A cone of 30 deg built from 4 mm spheres on a 4 mm lattice (the top three layers under the
+  // surface z = H - r tan 30, no gravity, at rest): the heap measurement's surface fit must
+  // read 30 deg. The lattice quantises each bin's top to the layer spacing a = 4 mm; over the
+  // fit range of 20-120 mm that bounds the slope error by about a / (range / 2) = 0.08 in the
+  // worst case, and least squares over 10 bins takes it well below: allowed 2 deg.
+  TempDir dir;
+  const double a = 0.004, H = 0.1, t = std::tan(30.0 * M_PI / 180.0);
+  std::string xyz = "# id x y z radius\n";
+  int id = 0;
+  for (int i = -40; i <= 40; ++i)
+    for (int j = -40; j <= 40; ++j) {
+      const double x = i * a, y = j * a, h = H - std::hypot(x, y) * t;
+      for (int k = 0; k < 60; ++k) {
+        const double z = 0.5 * a + k * a; // centre; its top is z + a / 2
+        if (z + 0.5 * a > h || z + 0.5 * a < h - 3 * a) continue;
+        xyz += fmt::format("{} {:.6f} {:.6f} {:.6f} {}\n", ++id, x, y, z, 0.5 * a);
+      }
+    }
+  dir.write("cone.xyz", xyz);
+  const std::string sc = dir.write("heap.yaml", fmt::format(R"(name: heap
+materials: {{include: {}/materials/kghm-copper-ore.yaml}}
+domain: {{min: [-0.2, -0.2, -0.01], max: [0.2, 0.2, 0.2]}}
+gravity: [0, 0, 0]
+time: {{step: 1e-6 s, end: 2e-6 s}}
+particles: [{{file: cone.xyz, material: dolomite}}]
+measure:
+  - {{name: heap, type: heap, region: {{type: box, min: [-0.2, -0.2, 0], max: [0.2, 0.2, 0.2]}}, point: [0, 0, 0],
+     range: [20 mm, 120 mm], bin: 10 mm}}
+output: {{every: 1e-6 s, vtk: false, plots: false}}
+)", kSource));
+  const std::vector<std::string> args{"run", sc, "--out", dir.file("out"), "--quiet", "--threads", "1"};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  const auto h = read_json(dir.file("out/summary.json")).at("measurements").at("heap");
+  std::printf("heap of %d spheres: %.3f deg, height %.4f m\n", id, h.at("angle_deg").get<double>(), h.at("height_m").get<double>());
+  EXPECT_NEAR(h.at("angle_deg").get<double>(), 30.0, 2.0);
+  EXPECT_NEAR(h.at("height_m").get<double>(), H, a);
+  EXPECT_EQ(h.at("profile").size(), 10u);
+}
+
 TEST(Calibration, PistonForceBalancesTheCylinder) {
   // At the end of the stroke the piston's force on the fill plus the fill's weight is carried
   // by the cylinder's floor and wall. The stroke (50 mm/s) is not quasi-static with the
@@ -137,6 +178,66 @@ TEST(Calibration, CalibrateRecoversTheRollingFrictionOfTheInclinedPlane) {
   EXPECT_GT(u, 0.0);
   EXPECT_LT(u, 0.1);
   EXPECT_LE(std::fabs(v - 0.4), u);
+}
+
+TEST(Calibration, TwoStandsTogetherRecoverSlidingAndRollingFriction) {
+  // Identifiability with two stands in one fit (the reduced form of stage 1): the inclined
+  // plane as it is (the sphere rolls at tan = mu_r) and with the pair's rolling friction at 5
+  // (the sample cannot roll and slides at tan = mu_s). The targets are rubble's own readings at
+  // Table 5's dolomite pair (0.6, 0.4), made here; the plate tilts at 20 deg/s to keep the
+  // runs short. Started at (0.3, 0.7), where mu_r > mu_s hides mu_r from both stands (a
+  // plateau that held BOBYQA at mu_s 0.47 without the presearch), after a 4 x 4 presearch the
+  // fit must give both back within its reported uncertainty, each narrower than +-0.1; the
+  // quadratic fit of the objective must find a minimum, and mu_r may not be set in the stand
+  // where it is fixed.
+  TempDir dir;
+  const std::vector<std::string> common{"time.end=3 s", "geometry.0.motion=[{rotate: {axis: [0, -1, 0], point: [-0.15, 0, 0], speed: 20 deg/s, start: 0.2 s}}]"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), common.begin(), common.end());
+    return more;
+  };
+  const double roll = run_stand(dir, "inclined-plane.yaml", "t-roll", with({})).at("measurements").at("onset").at("angle_deg").get<double>();
+  const double slide = run_stand(dir, "inclined-plane.yaml", "t-slide", with({"interactions.0.rolling_friction=5"}))
+                           .at("measurements").at("onset").at("angle_deg").get<double>();
+  std::printf("targets at (0.6, 0.4): roll %.4f deg, slide %.4f deg\n", roll, slide);
+  auto quoted = [](const std::vector<std::string>& v) {
+    std::string o;
+    for (const auto& x : v) o += (o.empty() ? "" : ", ") + std::string("\"") + x + "\"";
+    return o;
+  };
+  const std::string cal = dir.write("joint.yaml", fmt::format(R"(name: joint
+stands:
+  - {{name: roll, file: {0}inclined-plane.yaml, replicates: 1, set: [{1}]}}
+  - {{name: slide, file: {0}inclined-plane.yaml, replicates: 1, set: [{1}, "interactions.0.rolling_friction=5"]}}
+parameters:
+  - {{name: mu_s, key: interactions.0.sliding_friction, bounds: [0.1, 0.9], start: 0.3}}
+  - {{name: mu_r, key: interactions.0.rolling_friction, bounds: [0.1, 0.9], start: 0.7, stands: [roll]}}
+targets:
+  - {{stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: {2:.6f}, uncertainty: 0.1}}
+  - {{stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: {3:.6f}, uncertainty: 0.1}}
+method: bobyqa
+presearch: 4
+budget: 20
+cores: 2
+)", kCal, quoted(common), roll, slide));
+  const std::string out = dir.file("cal");
+  const std::vector<std::string> args{"calibrate", cal, "--out", out};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  const auto c = read_json(out + "/calibration.json");
+  for (const auto& [name, truth] : {std::pair{"mu_s", 0.6}, std::pair{"mu_r", 0.4}}) {
+    const auto& b = c.at("best").at(name);
+    const double v = b.at("value").get<double>(), u = b.at("uncertainty").get<double>();
+    std::printf("%s = %.4f +- %.4f (Table 5: %.1f) after %d evaluations\n", name, v, u, truth, c.at("evaluations").get<int>());
+    EXPECT_GT(u, 0.0) << name;
+    EXPECT_LT(u, 0.1) << name;
+    EXPECT_LE(std::fabs(v - truth), u) << name;
+  }
+  EXPECT_TRUE(c.at("quadratic").at("ok").get<bool>()) << c.at("quadratic").dump();
+  // every slide run kept the pair's rolling friction at 5: mu_r is not set there
+  const std::string log = read_bytes(out + "/evals/e0000-slide-r1/log.txt");
+  EXPECT_EQ(log.find("interactions.0.rolling_friction=0.7"), std::string::npos) << log;
+  EXPECT_NE(log.find("interactions.0.rolling_friction=5"), std::string::npos) << log;
 }
 
 TEST(Calibration, CalibrateResumesAndWritesItsOutputs) {

@@ -245,7 +245,8 @@ TEST(Examples, CheckRefusesATooLongStep) {
   EXPECT_EQ(r.code, 2) << describe(args, r);
   EXPECT_NE(r.output.find("time step 0.0001 s = 95.4 % of the smallest Rayleigh time (dolomite)"), std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("error: the time step exceeds 40 % of the smallest Rayleigh time"), std::string::npos)
+  // with the message `run` gives (the bad-input corpus holds the two equal)
+  EXPECT_NE(r.output.find("time step 0.0001 s exceeds 40 % of the Rayleigh time 0.0001048 s of dolomite"), std::string::npos)
       << r.output;
   // and `run` refuses it before writing anything, naming both times
   const std::vector<std::string> a2{"run", file, "--out", dir.file("out"), "--quiet", "--set", "time.step=1e-4 s"};

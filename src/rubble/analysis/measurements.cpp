@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
@@ -28,6 +29,69 @@ double first_crossing(const std::vector<double>& t, const std::vector<double>& m
 }
 
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+/// The heap's surface at the end of the run, from the particles whose centre lies in the
+/// region: the axis is the vertical (along `normal`) through their mass centroid; in radial
+/// bins the surface height is the highest top (centre + radius, above `point`) of a particle
+/// at rest (speed below `still`, so that a trickle still falling onto it does not count); the
+/// angle is atan of minus the least-squares slope of those heights on the bin centres over
+/// `range` (the angle of repose as a heap's profile reads it).
+void heap_summary(const MeasureSpec& m, const ParticleStore& ps, nlohmann::json& j) {
+  using nlohmann::json;
+  const Vec3 n = m.normal;
+  double mass = 0, dmax = 0;
+  Vec3 c{0, 0, 0};
+  std::vector<std::size_t> in;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.removed(static_cast<Index>(i)) || !m.region.contains(ps.x()[i])) continue;
+    in.push_back(i);
+    mass += ps.mass()[i];
+    c = c + ps.mass()[i] * ps.x()[i];
+    dmax = std::max(dmax, 2 * ps.radius()[i]);
+  }
+  j["mass_kg"] = mass;
+  j["particles"] = in.size();
+  if (in.empty()) {
+    j["angle_deg"] = nullptr;
+    j["height_m"] = nullptr;
+    return;
+  }
+  c = (1.0 / mass) * c;
+  const double bin = m.bin > 0 ? m.bin : dmax;
+  const auto nbins = static_cast<std::size_t>(std::ceil((m.range_hi - m.range_lo) / bin));
+  std::vector<double> top(nbins, -std::numeric_limits<double>::infinity());
+  double height = -std::numeric_limits<double>::infinity();
+  for (std::size_t i : in) {
+    if (norm(ps.v()[i]) > m.still) continue; // still falling or rolling: not the heap's surface
+    const Vec3 d = ps.x()[i] - c;
+    const double r = norm(d - dot(d, n) * n);
+    const double h = dot(ps.x()[i] - m.point, n) + ps.radius()[i];
+    height = std::max(height, h);
+    if (r < m.range_lo || r >= m.range_lo + static_cast<double>(nbins) * bin) continue;
+    const auto b = static_cast<std::size_t>((r - m.range_lo) / bin);
+    top[std::min(b, nbins - 1)] = std::max(top[std::min(b, nbins - 1)], h);
+  }
+  double cnt = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  json prof = json::array();
+  for (std::size_t b = 0; b < nbins; ++b) {
+    if (!std::isfinite(top[b])) continue;
+    const double r = m.range_lo + (static_cast<double>(b) + 0.5) * bin;
+    prof.push_back({r, top[b]});
+    cnt += 1;
+    sx += r;
+    sy += top[b];
+    sxx += r * r;
+    sxy += r * top[b];
+  }
+  const double den = cnt * sxx - sx * sx;
+  const double slope = cnt >= 2 && den > 0 ? (cnt * sxy - sx * sy) / den : std::numeric_limits<double>::quiet_NaN();
+  j["angle_deg"] = num_or_null(std::atan(-slope) * 180.0 / std::numbers::pi);
+  j["height_m"] = height;
+  j["bin_m"] = bin;
+  j["still_m_per_s"] = m.still;
+  j["profile"] = prof; // [radius, surface height] per bin
+  j["axis"] = {c.x, c.y, c.z};
+}
 
 } // namespace
 
@@ -275,6 +339,8 @@ nlohmann::json Measurements::summary(const Simulation& sim) const {
       j["angle_deg"] = on.found ? json(on.angle * 180.0 / std::numbers::pi) : json(nullptr);
       j["rolling_to_sliding"] = on.found ? json(on.ratio) : json(nullptr);
       j["mode"] = on.found ? json(on.ratio > 0.5 ? "rolled" : "slid") : json(nullptr);
+    } else if (m.type == "heap") {
+      heap_summary(m, sim.particles(), j);
     }
     out[m.name] = j;
   }

@@ -20,7 +20,10 @@
 ///    the contact's restitution; with friction and spin they do not;
 ///  * onset: the first time a particle has moved `threshold` relative to a tilting part
 ///    (tracked every step, in the part's own frame, from `start`), the part's tilt angle then,
-///    and whether the particle rolled or slid.
+///    and whether the particle rolled or slid;
+///  * heap: at the end, the surface of the particles in a region against the radial distance
+///    from the vertical through their centroid, and the angle of its least-squares slope over
+///    a radial range (a heap's angle of repose).
 #include <cstdint>
 #include <string>
 #include <unordered_map>

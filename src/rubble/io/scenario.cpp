@@ -167,6 +167,7 @@ void read_generator(const YNode& g, GeometrySpec& out) {
 
 GeometrySpec read_geometry(const YNode& g, const Scenario& s) {
   GeometrySpec out;
+  out.where = g.where();
   out.type = g.at("type").str();
   if (out.type == "box") {
     g.allow_keys({"name", "type", "material", "min", "max", "open"});
@@ -298,16 +299,21 @@ FeedSpec read_feed(const YNode& f, const Scenario& s) {
   return out;
 }
 
+/// A direction given as a vector of any non-zero length, returned as a unit vector.
+Vec3 read_unit(const YNode& n, const char* what) {
+  const Vec3 v = n.vec3(Dimension::Dimensionless);
+  const double l = norm(v);
+  if (!(l > 0)) n.fail(fmt::format("the {} must not be zero", what));
+  return (1.0 / l) * v;
+}
+
 SinkSpec read_sink(const YNode& k, const Scenario& s) {
   SinkSpec out;
   out.type = k.at("type").str();
   if (out.type == "plane") {
     k.allow_keys({"name", "type", "point", "normal"});
     out.point = k.at("point").vec3(Dimension::Length);
-    out.normal = k.at("normal").vec3(Dimension::Dimensionless);
-    const double l = norm(out.normal);
-    if (!(l > 0)) k.at("normal").fail("the normal must not be zero");
-    out.normal = (1.0 / l) * out.normal;
+    out.normal = read_unit(k.at("normal"), "normal");
   } else if (out.type == "box") {
     k.allow_keys({"name", "type", "min", "max"});
     out.min = k.at("min").vec3(Dimension::Length);
@@ -365,12 +371,7 @@ MeasureSpec read_measure(const YNode& m, const Scenario& s) {
     out.start = m.quantity("start", Dimension::Time, 0.0);
     if (out.start < 0) m.at("start").fail("start must be >= 0");
     out.part = require_part(m.at("part"));
-    if (auto d = m.get("direction")) {
-      out.direction = d->vec3(Dimension::Dimensionless);
-      const double l = norm(out.direction);
-      if (!(l > 0)) d->fail("the direction must not be zero");
-      out.direction = (1.0 / l) * out.direction;
-    }
+    if (auto d = m.get("direction")) out.direction = read_unit(*d, "direction");
     const std::vector<double> r = m.at("range").quantities(Dimension::Length);
     if (r.size() != 2 || !(r[0] >= 0) || !(r[1] > r[0]))
       m.at("range").fail("expected [from, to] displacements with 0 <= from < to");
@@ -379,12 +380,7 @@ MeasureSpec read_measure(const YNode& m, const Scenario& s) {
   } else if (out.type == "rebound") {
     m.allow_keys({"name", "type", "point", "normal"});
     out.point = m.at("point").vec3(Dimension::Length);
-    if (auto n = m.get("normal")) {
-      out.normal = n->vec3(Dimension::Dimensionless);
-      const double l = norm(out.normal);
-      if (!(l > 0)) n->fail("the normal must not be zero");
-      out.normal = (1.0 / l) * out.normal;
-    }
+    if (auto n = m.get("normal")) out.normal = read_unit(*n, "normal");
   } else if (out.type == "onset") {
     m.allow_keys({"name", "type", "part", "threshold", "start"});
     out.part = require_part(m.at("part"));
@@ -392,8 +388,22 @@ MeasureSpec read_measure(const YNode& m, const Scenario& s) {
     if (!(out.threshold > 0)) m.at("threshold").fail("threshold must be > 0");
     out.start = m.quantity("start", Dimension::Time, 0.0);
     if (out.start < 0) m.at("start").fail("start must be >= 0");
+  } else if (out.type == "heap") {
+    m.allow_keys({"name", "type", "region", "point", "normal", "range", "bin", "still"});
+    out.region = read_region(m.at("region"));
+    out.point = m.at("point").vec3(Dimension::Length);
+    if (auto n = m.get("normal")) out.normal = read_unit(*n, "normal");
+    const std::vector<double> r = m.at("range").quantities(Dimension::Length);
+    if (r.size() != 2 || !(r[0] >= 0) || !(r[1] > r[0]))
+      m.at("range").fail("expected [from, to] radial distances from the heap's axis with 0 <= from < to");
+    out.range_lo = r[0];
+    out.range_hi = r[1];
+    out.bin = m.quantity("bin", Dimension::Length, 0.0);
+    if (out.bin < 0 || (m.get("bin") && !(out.bin > 0))) m.at("bin").fail("bin must be > 0");
+    out.still = m.quantity("still", Dimension::Velocity, 0.05);
+    if (!(out.still > 0)) m.at("still").fail("still must be > 0");
   } else {
-    m.at("type").fail(fmt::format("unknown measurement type '{}' (region_mass, piston, rebound, onset)", out.type));
+    m.at("type").fail(fmt::format("unknown measurement type '{}' (region_mass, piston, rebound, onset, heap)", out.type));
   }
   return out;
 }

@@ -42,6 +42,7 @@ struct CopiesInput {
 
 struct GeometrySpec {
   std::string name;
+  std::string where;             ///< "file:line:col: geometry[k]", for errors found when it is built
   std::vector<MotionLaw> motion; ///< prescribed motion (laws applied in order)
   std::string attach;            ///< rigidly part of another entry (moves with it)
   HingeInput hinge;
@@ -100,12 +101,14 @@ struct RegionSpec {
 /// What a calibration stand measures (`measure:` entries; docs/calibration.md).
 struct MeasureSpec {
   std::string name;
-  std::string type;        ///< region_mass | piston | rebound | onset
-  RegionSpec region;       ///< region_mass
+  std::string type;        ///< region_mass | piston | rebound | onset | heap
+  RegionSpec region;       ///< region_mass, heap
   std::string part;        ///< piston, onset: the geometry entry
   Vec3 direction{0, 0, -1}; ///< piston: unit direction of its stroke
-  double range_lo = 0, range_hi = 0; ///< piston: displacement range of the stiffness fit [m]
-  Vec3 point, normal{0, 0, 1}; ///< rebound: the plate's surface
+  double range_lo = 0, range_hi = 0; ///< piston: displacement range of the stiffness fit [m]; heap: radial range of the slope fit [m]
+  Vec3 point, normal{0, 0, 1}; ///< rebound: the plate's surface; heap: the floor the heap stands on
+  double bin = 0;          ///< heap: width of the radial bins [m]; 0: the largest diameter in the region
+  double still = 0.05;     ///< heap: particles faster than this [m/s] are not part of the surface
   double threshold = 1e-3; ///< onset: displacement on the part that counts as moving [m]
   double start = 0;        ///< onset: when the part starts to tilt; piston: the stroke's zero [s]
 };

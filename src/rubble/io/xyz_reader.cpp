@@ -48,6 +48,7 @@ void read_xyz_each(const std::string& path, const std::function<void(const XyzPa
   if (!f) throw InputError(fmt::format("{}: cannot open particle file ({})", path, std::strerror(errno)));
   gzbuffer(f.get(), 1 << 17);
   std::vector<ParticleId> ids; // for the uniqueness check
+  std::vector<std::size_t> lines; // the line of each id
   std::string line;
   std::vector<char> buf(1 << 12);
   std::size_t lineno = 0;
@@ -102,16 +103,21 @@ void read_xyz_each(const std::string& path, const std::function<void(const XyzPa
     if (tok.size() == 9)
       p.velocity = {to_double(tok[6], where, "vx"), to_double(tok[7], where, "vy"), to_double(tok[8], where, "vz")};
     ids.push_back(p.id);
+    lines.push_back(lineno);
     each(p);
   }
   int err = 0;
   const char* msg = gzerror(f.get(), &err);
   if (err != Z_OK && err != Z_STREAM_END)
     throw InputError(fmt::format("{}: read error after line {} ({})", path, lineno, msg));
-  // ids must be unique
-  std::sort(ids.begin(), ids.end());
-  auto dup = std::adjacent_find(ids.begin(), ids.end());
-  if (dup != ids.end()) throw InputError(fmt::format("{}: particle id {} appears twice", path, *dup));
+  // ids must be unique: name the line of the second occurrence
+  std::vector<std::size_t> order(ids.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+  for (std::size_t k = 1; k < order.size(); ++k)
+    if (ids[order[k]] == ids[order[k - 1]])
+      throw InputError(fmt::format("{}:{}: particle id {} appears twice (first on line {})", path, lines[order[k]],
+                                   ids[order[k]], lines[order[k - 1]]));
 }
 
 XyzFile read_xyz(const std::string& path) {

@@ -36,11 +36,12 @@ YNode YNode::load_text(const std::string& text, const std::string& label) {
 }
 
 std::string YNode::where() const {
+  const auto m = node_.Mark();
   if (sets_)
     for (const auto& [p, assignment] : *sets_)
-      if (path_ == p || path_.rfind(p + ".", 0) == 0 || path_.rfind(p + "[", 0) == 0)
+      if (path_ == p || path_.rfind(p + ".", 0) == 0 || path_.rfind(p + "[", 0) == 0 ||
+          (m.line < 0 && !path_.empty() && p.rfind(path_ + ".", 0) == 0)) // a parent the override created
         return fmt::format("--set '{}': {}", assignment, path_);
-  const auto m = node_.Mark();
   std::string loc = *file_;
   if (m.line >= 0) loc += fmt::format(":{}:{}", m.line + 1, m.column + 1);
   return path_.empty() ? loc : loc + ": " + path_;

@@ -1,4 +1,5 @@
 #include "rubble/study/calibrate.hpp"
+#include "rubble/study/quadratic_fit.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -137,25 +138,61 @@ std::optional<double> json_path(const json& j, const std::string& path) {
 
 CalibrationSpec load_calibration(const std::string& path, const std::string& profile) {
   const YNode root = YNode::load_file(path);
-  root.allow_keys({"name", "stand", "set", "parameters", "targets", "objective", "replicates", "seed", "method",
-                   "budget", "grid", "cores", "scan", "profiles"});
+  root.allow_keys({"name", "stand", "set", "stands", "parameters", "targets", "objective", "replicates", "seed", "method",
+                   "budget", "grid", "presearch", "cores", "scan", "profiles"});
   const fs::path base = fs::absolute(path).parent_path();
   CalibrationSpec s;
   s.file = path;
   s.profile = profile;
   s.name = root.str("name", fs::path(path).stem().string());
-  const fs::path stand = root.at("stand").str();
-  s.stand = (stand.is_relative() ? base / stand : stand).lexically_normal().string();
-  if (!fs::exists(s.stand)) root.at("stand").fail(fmt::format("stand scenario '{}' does not exist", s.stand));
-  if (auto st = root.get("set")) s.set = read_overrides(*st);
+  auto stand_file = [&](const YNode& n) {
+    const fs::path f = n.str();
+    const std::string abs = (f.is_relative() ? base / f : f).lexically_normal().string();
+    if (!fs::exists(abs)) n.fail(fmt::format("stand scenario '{}' does not exist", abs));
+    return abs;
+  };
   auto read_int = [&](const YNode& n, const char* what, int min) {
     const long long v = n.integer();
     if (v < min) n.fail(fmt::format("{} must be >= {}, got {}", what, min, v));
     return static_cast<int>(v);
   };
+  if (auto many = root.get("stands")) {
+    if (root.has("stand")) root.at("stand").fail("give either `stand` (one) or `stands` (several), not both");
+    if (root.has("set")) root.at("set").fail("with `stands`, each stand gives its own `set`");
+    for (const auto& st : many->items()) {
+      st.allow_keys({"name", "file", "set", "replicates"});
+      CalStand cs;
+      cs.file = stand_file(st.at("file"));
+      cs.name = st.str("name", fs::path(cs.file).stem().string());
+      for (const auto& other : s.stands)
+        if (other.name == cs.name) st.at("name").fail(fmt::format("a second stand named '{}'", cs.name));
+      if (auto ov = st.get("set")) cs.set = read_overrides(*ov);
+      if (auto r = st.get("replicates")) {
+        cs.replicates = read_int(*r, "replicates", 1);
+        if (cs.replicates != 1) r->fail("a stand's replicates can only be 1 (a stand without randomness, run once an evaluation); leave it out to run the calibration's replicates");
+      }
+      s.stands.push_back(cs);
+    }
+    if (s.stands.empty()) many->fail("no stands");
+  } else {
+    CalStand cs;
+    cs.file = stand_file(root.at("stand"));
+    cs.name = fs::path(cs.file).stem().string();
+    if (auto st = root.get("set")) cs.set = read_overrides(*st);
+    s.stands.push_back(cs);
+  }
+  auto stand_named = [&](const std::string& v, const YNode& n) -> std::size_t {
+    for (std::size_t k = 0; k < s.stands.size(); ++k)
+      if (s.stands[k].name == v) return k;
+    std::string names;
+    for (const auto& st : s.stands) names += (names.empty() ? "" : ", ") + st.name;
+    n.fail(fmt::format("no stand named '{}' (the stands: {})", v, names));
+  };
+  auto stand_index = [&](const YNode& n) { return stand_named(n.str(), n); };
   if (auto r = root.get("replicates")) s.replicates = read_int(*r, "replicates", 1);
   if (auto b = root.get("budget")) s.budget = read_int(*b, "budget", 1);
   if (auto g = root.get("grid")) s.grid = read_int(*g, "grid", 2);
+  if (auto ps = root.get("presearch")) s.presearch = read_int(*ps, "presearch", 2);
   if (auto c = root.get("cores")) s.cores = read_int(*c, "cores", 1);
   if (auto sd = root.get("seed")) s.seed = static_cast<std::uint64_t>(read_int(*sd, "seed", 1));
   if (auto sc = root.get("scan")) s.scan = sc->boolean();
@@ -174,56 +211,80 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
   // a profile changes the budget, not the problem
   if (profile != "full") {
     const YNode p = select_profile(root, path, profile);
-    p.allow_keys({"set", "replicates", "budget", "grid", "method", "scan"});
+    p.allow_keys({"set", "replicates", "budget", "grid", "presearch", "method", "scan"});
     if (auto st = p.get("set")) {
-      const auto more = read_overrides(*st);
-      s.set.insert(s.set.end(), more.begin(), more.end());
+      // one stand: a list of overrides; several: a map from stand name to its list
+      if (st->is_map()) {
+        for (const auto& k : st->keys()) {
+          const auto more = read_overrides(st->at(k));
+          auto& to = s.stands[stand_named(k, st->at(k))].set;
+          to.insert(to.end(), more.begin(), more.end());
+        }
+      } else {
+        if (s.stands.size() > 1) st->fail("with several stands, a profile's `set` maps each stand's name to its overrides");
+        const auto more = read_overrides(*st);
+        s.stands[0].set.insert(s.stands[0].set.end(), more.begin(), more.end());
+      }
     }
     if (auto r = p.get("replicates")) s.replicates = read_int(*r, "replicates", 1);
     if (auto b = p.get("budget")) s.budget = read_int(*b, "budget", 1);
     if (auto g = p.get("grid")) s.grid = read_int(*g, "grid", 2);
+    if (auto ps = p.get("presearch")) s.presearch = read_int(*ps, "presearch", 2);
     if (auto m = p.get("method")) s.method = read_method(*m);
     if (auto sc = p.get("scan")) s.scan = sc->boolean();
   }
-  // the stand must load as the calibration sets it
-  try {
-    (void)load_scenario(s.stand, s.set);
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: the stand with this file's overrides: {}", path, e.what()));
+  // every stand must load as the calibration sets it
+  std::vector<YAML::Node> trees;
+  for (const auto& st : s.stands) {
+    try {
+      (void)load_scenario(st.file, st.set);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: the stand '{}' with this file's overrides: {}", path, st.name, e.what()));
+    }
+    trees.push_back(YAML::LoadFile(st.file));
+    for (const auto& o : st.set) (void)apply_override(trees.back(), o);
   }
-  YAML::Node tree = YAML::LoadFile(s.stand);
-  for (const auto& o : s.set) (void)apply_override(tree, o);
 
   const YNode ps = root.at("parameters");
   for (const auto& p : ps.items()) {
-    p.allow_keys({"name", "key", "tied", "bounds", "start"});
+    p.allow_keys({"name", "key", "tied", "bounds", "start", "stands"});
     CalParameter cp;
     cp.key = p.at("key").str();
     cp.name = p.str("name", cp.key);
-    if (!key_exists(tree, cp.key))
-      p.at("key").fail(fmt::format("key path '{}' does not exist in the stand {} (give the value in the stand, "
-                                   "e.g. an `interactions` entry, then calibrate it)", cp.key, s.stand));
+    if (auto only = p.get("stands")) {
+      for (const auto& n : only->items(true)) cp.stands.push_back(stand_index(n));
+    } else {
+      for (std::size_t k = 0; k < s.stands.size(); ++k) cp.stands.push_back(k);
+    }
+    for (std::size_t k : cp.stands) {
+      if (!key_exists(trees[k], cp.key))
+        p.at("key").fail(fmt::format("key path '{}' does not exist in the stand {} (give the value in the stand, "
+                                     "e.g. an `interactions` entry, then calibrate it{})", cp.key, s.stands[k].file,
+                                     s.stands.size() > 1 ? ", or limit the parameter to some stands with `stands:`" : ""));
+      if (auto t = p.get("tied"))
+        for (const auto& tk : t->items(true))
+          if (!key_exists(trees[k], tk.str()))
+            tk.fail(fmt::format("key path '{}' does not exist in the stand {}", tk.str(), s.stands[k].file));
+    }
     if (auto t = p.get("tied"))
-      for (const auto& k : t->items(true)) {
-        if (!key_exists(tree, k.str())) k.fail(fmt::format("key path '{}' does not exist in the stand {}", k.str(), s.stand));
-        cp.tied.push_back(k.str());
-      }
+      for (const auto& tk : t->items(true)) cp.tied.push_back(tk.str());
     const YNode b = p.at("bounds");
     const std::vector<double> v = b.quantities(Dimension::Dimensionless);
     if (v.size() != 2) b.fail("expected [lower, upper]");
     cp.lo = v[0];
     cp.hi = v[1];
     if (!(cp.lo < cp.hi)) b.fail(fmt::format("bounds [{}, {}] are reversed or empty: the lower must be below the upper", cp.lo, cp.hi));
-    for (double bound : {cp.lo, cp.hi}) {
-      std::vector<std::string> sets = s.set;
-      sets.push_back(cp.key + "=" + num17(bound));
-      for (const auto& k : cp.tied) sets.push_back(k + "=" + num17(bound));
-      try {
-        (void)load_scenario(s.stand, sets);
-      } catch (const InputError& e) {
-        b.fail(fmt::format("bound {} of '{}' is outside what the scenario accepts: {}", bound, cp.key, e.what()));
+    for (double bound : {cp.lo, cp.hi})
+      for (std::size_t k : cp.stands) {
+        std::vector<std::string> sets = s.stands[k].set;
+        sets.push_back(cp.key + "=" + num17(bound));
+        for (const auto& tk : cp.tied) sets.push_back(tk + "=" + num17(bound));
+        try {
+          (void)load_scenario(s.stands[k].file, sets);
+        } catch (const InputError& e) {
+          b.fail(fmt::format("bound {} of '{}' is outside what the scenario accepts: {}", bound, cp.key, e.what()));
+        }
       }
-    }
     cp.start = 0.5 * (cp.lo + cp.hi);
     if (auto st = p.get("start")) {
       cp.start = st->number();
@@ -235,9 +296,11 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
 
   const YNode ts = root.at("targets");
   for (const auto& t : ts.items()) {
-    t.allow_keys({"name", "summary", "value", "uncertainty", "weight", "curve", "output"});
+    t.allow_keys({"name", "stand", "summary", "value", "uncertainty", "weight", "curve", "output"});
     CalTarget ct;
     ct.name = t.at("name").str();
+    if (auto st = t.get("stand")) ct.stand = stand_index(*st);
+    else if (s.stands.size() > 1) t.fail(fmt::format("target '{}' must name its `stand` (there are several)", ct.name));
     if (auto w = t.get("weight")) {
       ct.weight = w->number();
       if (!(ct.weight > 0)) w->fail("weight must be > 0");
@@ -300,11 +363,13 @@ double calibration_objective(const CalibrationSpec& spec, const std::vector<doub
 
 namespace {
 
-/// The file's overrides, then every parameter (and its tied keys) at theta: what one run of an
-/// evaluation sets, and what calibrated.yaml is made from.
-std::vector<std::string> overrides_at(const CalibrationSpec& s, const std::vector<double>& theta) {
-  std::vector<std::string> sets = s.set;
+/// A stand's overrides, then every parameter set in it (and its tied keys) at theta: what one
+/// run of an evaluation sets, and what calibrated.yaml is made from.
+std::vector<std::string> overrides_at(const CalibrationSpec& s, std::size_t stand, const std::vector<double>& theta) {
+  std::vector<std::string> sets = s.stands[stand].set;
   for (std::size_t p = 0; p < s.parameters.size(); ++p) {
+    const auto& on = s.parameters[p].stands;
+    if (std::find(on.begin(), on.end(), stand) == on.end()) continue;
     sets.push_back(s.parameters[p].key + "=" + num17(theta[p]));
     for (const auto& k : s.parameters[p].tied) sets.push_back(k + "=" + num17(theta[p]));
   }
@@ -325,6 +390,7 @@ class Calibrator {
 public:
   Calibrator(const CalibrationSpec& s, const CalibrateOptions& o) : s_(s), o_(o) {
     cores_ = o.cores > 0 ? o.cores : s.cores;
+    for (const auto& t : s.targets) nscalar_ += t.curve_file.empty() ? 1 : 0;
     out_ = fs::absolute(o.out.empty() ? fs::path("rubble-out") / (s.profile == "full" ? s.name : s.name + "-" + s.profile)
                                       : fs::path(o.out));
     fs::create_directories(out_ / "evals");
@@ -341,7 +407,7 @@ public:
   std::vector<std::size_t> evaluate(const std::vector<std::vector<double>>& batch, const std::string& phase) {
     std::vector<std::size_t> idx;
     struct Job {
-      std::size_t eval;
+      std::size_t eval, stand;
       int rep;
     };
     std::vector<Job> jobs;
@@ -355,13 +421,15 @@ public:
       Evaluation e;
       e.theta = th;
       e.phase = phase;
-      e.y.resize(static_cast<std::size_t>(s_.replicates));
-      e.curves.resize(static_cast<std::size_t>(s_.replicates));
+      e.y.assign(static_cast<std::size_t>(s_.replicates), std::vector<double>(nscalar_, 0.0));
+      e.curves.assign(static_cast<std::size_t>(s_.replicates),
+                      std::vector<std::pair<std::vector<double>, std::vector<double>>>(s_.targets.size() - nscalar_));
       evals.push_back(std::move(e));
       const std::size_t k = evals.size() - 1;
       cache_[key] = k;
       idx.push_back(k);
-      for (int r = 0; r < s_.replicates; ++r) jobs.push_back({k, r});
+      for (std::size_t st = 0; st < s_.stands.size(); ++st)
+        for (int r = 0; r < runs_of(st); ++r) jobs.push_back({k, st, r});
     }
     // the runs, up to `cores` at a time, one thread each
     std::size_t next = 0;
@@ -374,9 +442,9 @@ public:
       }
       while (!stopped_ && running.size() < static_cast<std::size_t>(cores_) && next < jobs.size()) {
         const Job j = jobs[next++];
-        const fs::path dir = run_dir(j.eval, j.rep);
+        const fs::path dir = run_dir(j.eval, j.stand, j.rep);
         fs::create_directories(dir);
-        running[launch(o_.exe, args(j.eval, j.rep), (dir / "log.txt").string())] = j;
+        running[launch(o_.exe, args(j.eval, j.stand, j.rep), (dir / "log.txt").string())] = j;
       }
       if (running.empty()) break;
       int st = 0;
@@ -389,14 +457,14 @@ public:
       const int code = exit_code(st);
       if (code != 0) {
         if (code != 130 && !stopped_) {
-          fmt::print(stderr, "calibration: run {} failed (exit {}); its log: {}\n", run_dir(j.eval, j.rep).string(), code,
-                     (run_dir(j.eval, j.rep) / "log.txt").string());
+          fmt::print(stderr, "calibration: run {} failed (exit {}); its log: {}\n", run_dir(j.eval, j.stand, j.rep).string(), code,
+                     (run_dir(j.eval, j.stand, j.rep) / "log.txt").string());
           failed_ = true;
         }
         evals[j.eval].failed = true;
         continue;
       }
-      read_run(j.eval, j.rep);
+      read_run(j.eval, j.stand, j.rep);
       touched.push_back(j.eval);
     }
     std::sort(touched.begin(), touched.end());
@@ -433,7 +501,8 @@ public:
     return std::max(d, 1e-12);
   }
 
-  void write_outputs(std::size_t best, const std::vector<std::array<double, 3>>& ranges, double delta, double wall) const {
+  void write_outputs(std::size_t best, const std::vector<std::array<double, 3>>& ranges, double delta, double wall,
+                     const QuadraticProfile& prof) const {
     // evaluations.csv
     std::string csv = "eval,phase";
     for (const auto& p : s_.parameters) csv += "," + p.name;
@@ -456,7 +525,10 @@ public:
     json j;
     j["name"] = s_.name;
     j["file"] = fs::absolute(s_.file).lexically_normal().string();
-    j["stand"] = s_.stand;
+    j["stand"] = s_.stands[0].file;
+    json stj = json::array();
+    for (const auto& st : s_.stands) stj.push_back({{"name", st.name}, {"file", st.file}, {"set", st.set}, {"runs", st.replicates > 0 ? st.replicates : s_.replicates}});
+    j["stands"] = stj;
     j["profile"] = s_.profile;
     j["method"] = s_.method;
     j["objective_form"] = s_.objective;
@@ -465,7 +537,10 @@ public:
     json params = json::array(), bestj = json::object();
     for (std::size_t p = 0; p < s_.parameters.size(); ++p) {
       const auto& cp = s_.parameters[p];
-      params.push_back({{"name", cp.name}, {"key", cp.key}, {"tied", cp.tied}, {"bounds", {cp.lo, cp.hi}}, {"start", cp.start}});
+      json on = json::array();
+      for (std::size_t k : cp.stands) on.push_back(s_.stands[k].name);
+      params.push_back({{"name", cp.name}, {"key", cp.key}, {"tied", cp.tied}, {"bounds", {cp.lo, cp.hi}}, {"start", cp.start},
+                        {"stands", on}});
       bestj[cp.name] = {{"value", b.theta[p]}, {"uncertainty", ranges[p][2]}, {"lower", ranges[p][0]}, {"upper", ranges[p][1]},
                         {"reaches_bound", ranges[p][0] <= cp.lo || ranges[p][1] >= cp.hi}};
     }
@@ -478,21 +553,40 @@ public:
     std::size_t ks = 0;
     for (const auto& t : s_.targets) {
       if (!t.curve_file.empty()) {
-        tj.push_back({{"name", t.name}, {"curve", t.curve_file}});
+        tj.push_back({{"name", t.name}, {"stand", s_.stands[t.stand].name}, {"curve", t.curve_file}});
         continue;
       }
-      tj.push_back({{"name", t.name}, {"summary", t.summary}, {"measured", t.value}, {"uncertainty", t.uncertainty},
+      tj.push_back({{"name", t.name}, {"stand", s_.stands[t.stand].name}, {"summary", t.summary}, {"measured", t.value}, {"uncertainty", t.uncertainty},
                     {"simulated", b.y_mean[ks]}, {"simulated_sd", b.y_sd[ks]}});
       ++ks;
     }
     j["targets"] = tj;
-    j["uncertainty_rule"] = "half the range of each parameter, scanned from the best with the others fixed, within which "
-                            "the objective stays below best + noise (noise: the objective that the replicates' standard "
-                            "error and the targets' uncertainties alone make)";
+    j["uncertainty_rule"] = "the larger of: half the range of each parameter, scanned from the best with the others "
+                            "fixed, within which the objective stays below best + noise; and the extent along the "
+                            "parameter, the others free, of the region below best + noise of a quadratic fitted to the "
+                            "evaluations nearest the best (noise: the objective that the replicates' standard error and "
+                            "the targets' uncertainties alone make). No minimum of the quadratic: the whole range";
+    json pj = {{"ok", prof.ok}, {"points", prof.points}, {"rms_residual", prof.rms_residual}};
+    if (!prof.ok) pj["note"] = prof.note;
+    if (prof.ok) {
+      json hw = json::object(), corr = json::object(), mn = json::object();
+      for (std::size_t p = 0; p < s_.parameters.size(); ++p) {
+        const auto& cp = s_.parameters[p];
+        hw[cp.name] = prof.half_width[p] * (cp.hi - cp.lo);
+        mn[cp.name] = cp.lo + prof.minimum[p] * (cp.hi - cp.lo);
+        for (std::size_t r = 0; r < s_.parameters.size(); ++r)
+          if (r != p) corr[cp.name + "," + s_.parameters[r].name] = prof.correlation[p][r];
+      }
+      pj["half_width"] = hw;
+      pj["model_minimum"] = mn;
+      pj["correlation"] = corr;
+    }
+    j["quadratic"] = pj;
     j["wall_time_s"] = wall;
     write_file_atomic((out_ / "calibration.json").string(), j.dump(2) + "\n");
     // calibrated.yaml: the stand's material library at the best parameters
-    const Scenario sc = load_scenario(s_.stand, overrides_at(s_, b.theta));
+    // from the first stand (with several, the parameters set in it)
+    const Scenario sc = load_scenario(s_.stands[0].file, overrides_at(s_, 0, b.theta));
     std::string y = fmt::format("# Calibrated by `rubble calibrate {}` ({} evaluations, objective {:.4g}).\n"
                                 "# The stand's whole material table at the best parameters; include it from a scenario:\n"
                                 "#   materials: {{include: calibrated.yaml}}\n",
@@ -521,22 +615,28 @@ private:
     for (double v : th) k += num17(v) + ";";
     return k;
   }
-  [[nodiscard]] fs::path run_dir(std::size_t eval, int rep) const {
-    return out_ / "evals" / fmt::format("e{:04d}-r{}", eval, rep + 1);
+  /// Runs of a stand per evaluation: the calibration's replicates, or 1 for a stand without randomness.
+  [[nodiscard]] int runs_of(std::size_t stand) const {
+    return s_.stands[stand].replicates > 0 ? s_.stands[stand].replicates : s_.replicates;
   }
-  [[nodiscard]] std::vector<std::string> args(std::size_t eval, int rep) const {
-    std::vector<std::string> a = {"run", s_.stand, "--out", run_dir(eval, rep).string(), "--seed",
+  [[nodiscard]] fs::path run_dir(std::size_t eval, std::size_t stand, int rep) const {
+    if (s_.stands.size() == 1) return out_ / "evals" / fmt::format("e{:04d}-r{}", eval, rep + 1);
+    return out_ / "evals" / fmt::format("e{:04d}-{}-r{}", eval, s_.stands[stand].name, rep + 1);
+  }
+  [[nodiscard]] std::vector<std::string> args(std::size_t eval, std::size_t stand, int rep) const {
+    std::vector<std::string> a = {"run", s_.stands[stand].file, "--out", run_dir(eval, stand, rep).string(), "--seed",
                                   std::to_string(s_.seed + static_cast<std::uint64_t>(rep)), "--threads", "1",
                                   "--set", "output.plots=false", "--set", "output.vtk=false"};
-    for (const auto& o : overrides_at(s_, evals[eval].theta)) {
+    for (const auto& o : overrides_at(s_, stand, evals[eval].theta)) {
       a.push_back("--set");
       a.push_back(o);
     }
     return a;
   }
-  void read_run(std::size_t eval, int rep) {
+  /// Reads the targets of one stand from one run; a stand run once an evaluation gives every replicate its values.
+  void read_run(std::size_t eval, std::size_t stand, int rep) {
     Evaluation& e = evals[eval];
-    const fs::path dir = run_dir(eval, rep);
+    const fs::path dir = run_dir(eval, stand, rep);
     json sm;
     try {
       sm = json::parse(read_text((dir / "summary.json").string()));
@@ -545,12 +645,13 @@ private:
       failed_ = true;
       return;
     }
-    auto& y = e.y[static_cast<std::size_t>(rep)];
-    auto& cv = e.curves[static_cast<std::size_t>(rep)];
-    y.clear();
-    cv.clear();
+    const bool once = runs_of(stand) == 1 && s_.replicates > 1;
+    std::size_t ks = 0, kc = 0;
     for (const auto& t : s_.targets) {
-      if (t.curve_file.empty()) {
+      const bool scalar = t.curve_file.empty();
+      const std::size_t slot = scalar ? ks++ : kc++;
+      if (t.stand != stand) continue;
+      if (scalar) {
         const auto v = json_path(sm, t.summary);
         if (!v) {
           fmt::print(stderr, "calibration: {}: summary.json has no number at '{}' (target '{}')\n", dir.string(), t.summary, t.name);
@@ -558,7 +659,8 @@ private:
           failed_ = true;
           return;
         }
-        y.push_back(*v);
+        for (std::size_t r = 0; r < e.y.size(); ++r)
+          if (once || r == static_cast<std::size_t>(rep)) e.y[r][slot] = *v;
       } else {
         try {
           auto c = read_curve((dir / t.output).string(), t.curve_x, t.curve_y);
@@ -571,7 +673,8 @@ private:
             xs.push_back(c.first[i]);
             ys.push_back(c.second[i]);
           }
-          cv.emplace_back(std::move(xs), std::move(ys));
+          for (std::size_t r = 0; r < e.curves.size(); ++r)
+            if (once || r == static_cast<std::size_t>(rep)) e.curves[r][slot] = {xs, ys};
         } catch (const InputError& err) {
           fmt::print(stderr, "calibration: {}\n", err.what());
           e.failed = true;
@@ -657,6 +760,7 @@ private:
   const CalibrateOptions& o_;
   fs::path out_;
   int cores_ = 1;
+  std::size_t nscalar_ = 0; // scalar targets (the others are curves)
   std::map<std::string, std::size_t> cache_;
   bool stopped_ = false, failed_ = false;
 };
@@ -689,21 +793,25 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
   if (!opt.quiet)
     fmt::print("calibration {} ({} profile): {} parameter(s), {} target(s), {} replicate(s) an evaluation, method {}; folder {}\n",
                spec.name, spec.profile, n, spec.targets.size(), spec.replicates, spec.method, cal.out().string());
-  if (spec.method == "grid") {
+  // every combination of `points` values a parameter, bounds included
+  auto grid_of = [&](int points) {
     std::vector<std::vector<double>> batch;
     std::vector<std::size_t> k(n, 0);
     while (true) {
       std::vector<double> th(n);
       for (std::size_t p = 0; p < n; ++p) {
         const auto& cp = spec.parameters[p];
-        th[p] = cp.lo + (cp.hi - cp.lo) * static_cast<double>(k[p]) / static_cast<double>(spec.grid - 1);
+        th[p] = cp.lo + (cp.hi - cp.lo) * static_cast<double>(k[p]) / static_cast<double>(points - 1);
       }
       batch.push_back(th);
       std::size_t p = 0;
-      while (p < n && ++k[p] == static_cast<std::size_t>(spec.grid)) k[p++] = 0;
+      while (p < n && ++k[p] == static_cast<std::size_t>(points)) k[p++] = 0;
       if (p == n) break;
     }
-    cal.evaluate(batch, "grid");
+    return batch;
+  };
+  if (spec.method == "grid") {
+    cal.evaluate(grid_of(spec.grid), "grid");
   } else {
     const nlopt::algorithm alg = spec.method == "neldermead" ? nlopt::LN_NELDERMEAD
                                  : spec.method == "cobyla"   ? nlopt::LN_COBYLA
@@ -721,6 +829,21 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
     for (std::size_t p = 0; p < n; ++p) {
       const auto& cp = spec.parameters[p];
       u[p] = (cp.start - cp.lo) / (cp.hi - cp.lo);
+    }
+    // a coarse grid first (its runs in parallel): the optimiser starts from its best point, so a
+    // start on a plateau (a rolling friction above the sliding one, which the incline cannot see)
+    // does not hold it there
+    if (spec.presearch >= 2) {
+      const auto idx = cal.evaluate(grid_of(spec.presearch), "presearch");
+      if (cal.stopped()) return 130;
+      std::optional<std::size_t> b;
+      for (std::size_t k : idx)
+        if (!cal.evals[k].failed && (!b || cal.evals[k].objective < cal.evals[*b].objective)) b = k;
+      if (b)
+        for (std::size_t p = 0; p < n; ++p) {
+          const auto& cp = spec.parameters[p];
+          u[p] = (cal.evals[*b].theta[p] - cp.lo) / (cp.hi - cp.lo);
+        }
     }
     double f = 0;
     try {
@@ -804,8 +927,44 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
     best = b2;
   }
   const Evaluation bestE = cal.evals[best];
+  // the confidence region with the parameters' correlation: a quadratic through the evaluated
+  // points nearest the best (in the parameters scaled to [0, 1]); its profile half-width sees a
+  // valley that the one-at-a-time scan does not. The reported uncertainty is the larger of the two;
+  // a fit without a minimum means the targets do not determine the parameters: the whole range.
+  QuadraticProfile prof;
+  {
+    std::vector<std::vector<double>> pts;
+    std::vector<double> fs;
+    std::vector<double> centre(n);
+    for (std::size_t p = 0; p < n; ++p) {
+      const auto& cp = spec.parameters[p];
+      centre[p] = (bestE.theta[p] - cp.lo) / (cp.hi - cp.lo);
+    }
+    for (const auto& e : cal.evals) {
+      if (e.failed || e.y_mean.empty()) continue;
+      std::vector<double> u(n);
+      for (std::size_t p = 0; p < n; ++p) {
+        const auto& cp = spec.parameters[p];
+        u[p] = (e.theta[p] - cp.lo) / (cp.hi - cp.lo);
+      }
+      pts.push_back(u);
+      fs.push_back(e.objective);
+    }
+    const std::size_t ncoef = 1 + n + n * (n + 1) / 2;
+    prof = fit_quadratic_profile(pts, fs, centre, delta, 3 * ncoef);
+    for (std::size_t p = 0; p < n; ++p) {
+      const auto& cp = spec.parameters[p];
+      if (prof.ok) {
+        const double h = prof.half_width[p] * (cp.hi - cp.lo);
+        if (h > ranges[p][2]) ranges[p] = {std::max(cp.lo, bestE.theta[p] - h), std::min(cp.hi, bestE.theta[p] + h), h};
+      } else if (prof.note.rfind("the fitted quadratic has no minimum", 0) == 0) {
+        ranges[p] = {cp.lo, cp.hi, 0.5 * (cp.hi - cp.lo)};
+      }
+    }
+    if (!prof.ok && !opt.quiet) fmt::print("calibration {}: quadratic fit: {}\n", spec.name, prof.note);
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  cal.write_outputs(best, ranges, delta, wall);
+  cal.write_outputs(best, ranges, delta, wall, prof);
   if (!opt.plot_script.empty() && fs::exists(opt.plot_script)) {
     const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}'", opt.plot_script, cal.out().string());
     if (std::system(cmd.c_str()) != 0 && !opt.quiet) fmt::print(stderr, "warning: the calibration plot failed\n");

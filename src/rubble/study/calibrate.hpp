@@ -6,6 +6,9 @@
 ///
 ///     stand: pouring-stand.yaml            # the scenario every evaluation runs
 ///     set: ["feed.0.lithology={dolomite: 1}"]
+///     # or several: stands: [{name: pour, file: pouring-stand.yaml, set: [...]},
+///     #                      {name: incline, file: inclined-plane.yaml, replicates: 1}]
+///     # (then each target names its `stand:`, and a parameter may be limited to `stands: [..]`)
 ///     parameters:                          # scenario key paths, with bounds; `tied` keys take the same value
 ///       - {name: mu_s, key: interactions.0.sliding_friction, bounds: [0.1, 0.9], start: 0.3}
 ///     targets:                             # a figure of the run's summary.json, or a curve
@@ -31,14 +34,25 @@
 
 namespace rubble::study {
 
+/// A scenario that every evaluation runs. A calibration has one (`stand:`, `set:`) or several
+/// (`stands:`), so that one fit uses targets from different stands (the inclined plane's onset
+/// and the pouring stand's mass, which together separate rolling from sliding friction).
+struct CalStand {
+  std::string name, file;
+  std::vector<std::string> set; ///< overrides of this stand, for every evaluation
+  int replicates = 0;           ///< runs per evaluation; 0: the calibration's (1 for a stand without randomness)
+};
+
 struct CalParameter {
   std::string name, key;
-  std::vector<std::string> tied; ///< further keys set to the same value
+  std::vector<std::string> tied;   ///< further keys set to the same value
+  std::vector<std::size_t> stands; ///< the stands it is set in (default: all)
   double lo = 0, hi = 1, start = 0.5;
 };
 
 struct CalTarget {
   std::string name;
+  std::size_t stand = 0;         ///< which stand's run it is read from
   std::string summary;           ///< dotted path into summary.json ("" for a curve)
   double value = 0;              ///< the measured value
   double uncertainty = 0;        ///< of the measurement (same units); 0: not given
@@ -49,20 +63,22 @@ struct CalTarget {
 };
 
 struct CalibrationSpec {
-  std::string name, file, stand, profile = "full";
-  std::vector<std::string> set;
+  std::string name, file, profile = "full";
+  std::vector<CalStand> stands;
   std::vector<CalParameter> parameters;
   std::vector<CalTarget> targets;
   std::string objective = "relative"; ///< relative | uncertainty
   std::string method = "bobyqa";      ///< bobyqa | neldermead | cobyla | grid
   int replicates = 1, budget = 20, grid = 5, cores = 1;
+  int presearch = 0;                  ///< >= 2: a grid of this many points a parameter first; the optimiser starts at its best
   std::uint64_t seed = 1;
   bool scan = true;                   ///< after the fit, scan each parameter for its uncertainty
 };
 
-/// Reads and validates a calibration file (exit-2 errors with file, line and key): the stand
-/// loads, every parameter's key exists in it, bounds are ordered and valid for the scenario
-/// (the stand loads at both bounds), every target has a value (or a readable curve).
+/// Reads and validates a calibration file (exit-2 errors with file, line and key): every stand
+/// loads, every parameter's key exists in each stand it is set in, bounds are ordered and valid
+/// for the scenario (the stand loads at both bounds), every target has a value (or a readable
+/// curve) and names an existing stand.
 CalibrationSpec load_calibration(const std::string& path, const std::string& profile = "full");
 
 struct CalibrateOptions {

@@ -49,7 +49,13 @@ using Triangles = std::vector<std::array<Vec3, 3>>;
 Triangles entry_triangles(const GeometrySpec& g) {
   if (g.type == "plate") return {{g.corners[0], g.corners[1], g.corners[2]}, {g.corners[0], g.corners[2], g.corners[3]}};
   if (g.type == "triangle") return {{g.corners[0], g.corners[1], g.corners[2]}};
-  if (g.type == "mesh") return read_mesh(g.file, {g.scale, g.rotate, g.translate}).triangles;
+  if (g.type == "mesh") {
+    try {
+      return read_mesh(g.file, {g.scale, g.rotate, g.translate}).triangles;
+    } catch (const InputError& e) { // the mesh's own message, with the entry that reads it
+      throw InputError(fmt::format("{} ('{}'): {}", g.where, g.name, e.what()));
+    }
+  }
   if (g.type == "generator")
     return place_mesh(generate(g.generator, g.parameters), {g.scale, g.rotate, g.translate}).triangles;
   throw InputError(fmt::format("geometry '{}': type '{}' cannot be a machine part", g.name, g.type));
@@ -157,7 +163,7 @@ void build_machine(Simulation& sim, const Scenario& sc) {
   if (sc.output.wear_coefficient >= 0) sim.enable_wear(sc.output.wear_coefficient);
 }
 
-double max_wall_speed(const Simulation& sim) {
+double part_max_speed(const Simulation& sim, std::size_t k) {
   const auto& parts = sim.parts();
   const auto& walls = sim.walls();
   // largest distance of each part's rest vertices from a point / an axis
@@ -172,11 +178,9 @@ double max_wall_speed(const Simulation& sim) {
     }
     return r;
   };
-  double vmax = 0;
-  for (std::size_t k = 1; k < parts.size(); ++k) {
-    const Part& p = parts[k];
-    const auto& laws = p.hinged ? parts[p.hinge.carrier].motion : p.motion;
-    double v = 0; // a sum over the laws bounds their composition
+  const Part& p = parts[k];
+  const auto& laws = p.hinged ? parts[p.hinge.carrier].motion : p.motion;
+  double v = 0; // a sum over the laws bounds their composition
     for (const auto& m : laws) {
       switch (m.kind) {
       case MotionKind::Rotation: v += std::fabs(m.rate) * reach(k, m); break;
@@ -185,8 +189,12 @@ double max_wall_speed(const Simulation& sim) {
       case MotionKind::Swing: v += 0.5 * std::fabs(m.angle_max - m.angle_min) * 2 * M_PI * m.frequency * reach(k, m); break;
       }
     }
-    vmax = std::max(vmax, v);
-  }
+  return v;
+}
+
+double max_wall_speed(const Simulation& sim) {
+  double vmax = 0;
+  for (std::size_t k = 1; k < sim.parts().size(); ++k) vmax = std::max(vmax, part_max_speed(sim, k));
   return vmax;
 }
 

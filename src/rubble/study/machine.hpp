@@ -23,6 +23,8 @@ void build_machine(Simulation& sim, const Scenario& sc);
 /// motion laws (a hinged part: its carrier's laws at the part's own points; its swing
 /// relative to the carrier is not bounded here).
 double max_wall_speed(const Simulation& sim);
+/// The same bound for part k alone (a hinged part: its carrier's motion at its own reach).
+double part_max_speed(const Simulation& sim, std::size_t k);
 
 /// Values measured on the parts (all but the world), 7 per part in part order:
 /// fx fy fz [N] (particles on the part), torque [N m], power [W], energy [J], angle [rad].

@@ -132,7 +132,7 @@ void ScenarioRun::build() {
   if (!sc_.measure.empty()) measure_ = std::make_unique<Measurements>(sc_.measure, *sim_, sc_.gravity);
 }
 
-void ScenarioRun::check_fragment_time_step() const {
+void ScenarioRun::check_fragment_time_step() {
   // Fragments are smaller than anything fed: the step must suit the smallest resolved
   // fragment (Rayleigh), and resolve its impact at the fastest speed in the machine. A Hertz
   // impact of a sphere on a wall at speed v lasts t_c = 2.868 (m^2 / (R E*^2 v))^(1/5)
@@ -163,6 +163,7 @@ void ScenarioRun::check_fragment_time_step() const {
     const double r = 0.5 * d, mass = m.density * 4.0 / 3.0 * M_PI * r * r * r;
     const double tc = 2.868 * std::pow(mass * mass / (r * estar * estar * vmax), 0.2);
     const double steps = tc / sc_.dt;
+    impact_checks_.push_back({name, d, vmax, tc, steps});
     if (steps < 8 && !sc_.force_dt)
       throw InputError(fmt::format("{}: a {} fragment of d = {:.4g} m hitting at {:.3g} m/s (fastest machine point + "
                                    "feed + free fall) is in contact {:.3g} s, only {:.1f} time steps; at least 8 are "
@@ -530,10 +531,6 @@ void ScenarioRun::check_setup() {
 }
 
 RunResult ScenarioRun::run() {
-  std::error_code ec;
-  fs::create_directories(opt_.out_dir, ec);
-  if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", opt_.out_dir, ec.message()));
-
   const double dt = sc_.dt;
   const auto total_steps = static_cast<std::uint64_t>(std::llround(sc_.end / dt));
   const auto out_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(sc_.output.every / dt)));
@@ -547,6 +544,10 @@ RunResult ScenarioRun::run() {
     next_output_ = 0;
     next_checkpoint_ = static_cast<double>(ckpt_every);
   }
+  // the folder only once everything has been read and set up: a refused input leaves nothing
+  std::error_code ec;
+  fs::create_directories(opt_.out_dir, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", opt_.out_dir, ec.message()));
   // geometry: one file when nothing moves and no wear is recorded, else one per frame
   walls_per_frame_ = sc_.output.vtk && (sim_->wear_enabled() || std::any_of(sim_->parts().begin(), sim_->parts().end(),
                                                                              [](const Part& p) { return p.moving; }));

@@ -64,6 +64,13 @@ public:
   void check_setup();
 
   [[nodiscard]] const Simulation& simulation() const { return *sim_; }
+  /// The impact check of breakage, per breakable material: the smallest fragment (d), the
+  /// fastest impact speed (v), its Hertz contact time and the time steps in it.
+  struct ImpactCheck {
+    std::string material;
+    double d = 0, v = 0, contact_time = 0, steps = 0;
+  };
+  [[nodiscard]] const std::vector<ImpactCheck>& impact_checks() const { return impact_checks_; }
   [[nodiscard]] const std::vector<ProductRecord>& product() const { return product_; }
   [[nodiscard]] const std::vector<TimeseriesRow>& timeseries() const { return rows_; }
 
@@ -76,7 +83,7 @@ private:
   void apply_sinks();
   /// Refuses a step too large for the smallest fragment (Rayleigh) or for its impact at the
   /// fastest speed in the machine; warns below 20 steps per impact.
-  void check_fragment_time_step() const;
+  void check_fragment_time_step();
   void record_row();
   void check_mass_balance(const TimeseriesRow& row) const;
   void write_frame();
@@ -90,6 +97,7 @@ private:
   Scenario sc_;
   RunOptions opt_;
   std::unique_ptr<Simulation> sim_;
+  std::vector<ImpactCheck> impact_checks_; ///< filled by check_fragment_time_step()
   std::unique_ptr<TavaresBreakage> breakage_;
   std::vector<Feeder> feeders_;
   std::vector<ProductRecord> product_;

@@ -158,8 +158,11 @@ StudySpec load_study(const std::string& path, const std::string& profile) {
     if (!seen.insert(sv.name).second) v.at("name").fail(fmt::format("variant '{}' is given twice", sv.name));
     sv.label = v.str("label", sv.name);
     sv.scenario = v.at("scenario").str();
-    if (std::none_of(s.scenarios.begin(), s.scenarios.end(), [&](const auto& x) { return x.name == sv.scenario; }))
-      v.at("scenario").fail(fmt::format("'{}' is not one of the study's scenarios", sv.scenario));
+    if (std::none_of(s.scenarios.begin(), s.scenarios.end(), [&](const auto& x) { return x.name == sv.scenario; })) {
+      std::string names;
+      for (const auto& x : s.scenarios) names += (names.empty() ? "" : ", ") + x.name;
+      v.at("scenario").fail(fmt::format("'{}' is not one of the study's scenarios ({})", sv.scenario, names));
+    }
     if (auto st = v.get("set")) sv.set = read_overrides(*st);
     if (auto r = v.get("replicates")) {
       sv.replicates = static_cast<int>(r->integer());

@@ -1,0 +1,231 @@
+// `rubble check FILE`: everything a run (a study, a calibration) would refuse at set-up is
+// refused here with the same message and exit 2, and what a user decides before a long run is
+// printed: particle counts per material and size, the Rayleigh and impact checks, the machine's
+// parts, the expected cost. Nothing is written.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <numbers>
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include "commands.hpp"
+#include "rubble/core/error.hpp"
+#include "rubble/io/scenario.hpp"
+#include "rubble/io/xyz_reader.hpp"
+#include "rubble/study/calibrate.hpp"
+#include "rubble/study/machine.hpp"
+#include "rubble/study/scenario_run.hpp"
+#include "rubble/study/study.hpp"
+
+namespace rubble::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// fmt::print unless quiet.
+struct Say {
+  bool quiet;
+  template <typename... A>
+  void operator()(fmt::format_string<A...> f, A&&... a) const {
+    if (!quiet) fmt::print(f, std::forward<A>(a)...);
+  }
+};
+
+/// Particle-steps a run of `sc` is expected to cost; prints its report unless `quiet`.
+double report_scenario(const Scenario& sc, bool quiet) {
+  const Say say{quiet};
+  say("  materials: {}; geometry: {} entries; feeds: {}; sinks: {}\n", sc.materials.size(), sc.geometry.size(),
+      sc.feed.size(), sc.sinks.size());
+  std::size_t initial = 0;
+  double min_tr = 0;
+  std::string min_what;
+  auto rayleigh_line = [&](const std::string& mat, double d, const std::string& where) {
+    const double tr = rayleigh_time(0.5 * d, sc.materials[sc.materials.id(mat)]);
+    say("  Rayleigh time of {} at d = {:.4g} mm ({}): {:.4g} s\n", mat, 1e3 * d, where, tr);
+    if (min_tr == 0 || tr < min_tr) {
+      min_tr = tr;
+      min_what = mat;
+    }
+  };
+  for (const auto& p : sc.particles) {
+    const XyzFile f = read_xyz(p.file);
+    initial += f.particles.size();
+    std::map<std::string, std::pair<std::size_t, double>> per; // material -> count, smallest d
+    for (const auto& q : f.particles) {
+      const std::string mat = q.material.empty() ? p.material : q.material;
+      auto& e = per[mat];
+      ++e.first;
+      e.second = e.second == 0 ? 2 * q.radius : std::min(e.second, 2 * q.radius);
+    }
+    for (const auto& [mat, e] : per) {
+      say("  particles '{}': {} of {}, smallest d = {:.4g} mm\n", p.file, e.first, mat, 1e3 * e.second);
+      // an unknown material is left to the set-up below, which names the file and line
+      if (e.second > 0 && !mat.empty() && sc.materials.find(mat)) rayleigh_line(mat, e.second, p.file);
+    }
+  }
+  double fed_particles = 0;
+  for (const auto& f : sc.feed) {
+    const double duration = std::min(f.stop, sc.end) - f.start;
+    double mass = f.rate > 0 ? f.rate * std::max(0.0, duration) : f.total_mass;
+    if (f.total_mass > 0) mass = std::min(mass, f.total_mass);
+    double n = 0, fines = 0;
+    say("  feed '{}': {:.4g} kg in {:.3g} s\n", f.name, mass, duration);
+    for (const auto& c : f.size_classes)
+      for (const auto& [mat, frac] : f.lithology) {
+        const double m = mass * c.fraction * frac;
+        if (fed_as_fines(sc, c, mat)) { // straight to the fines ledger: no particles
+          fines += m;
+          say("    {:<10} {:>7.4g} mm: {:9.4g} kg as fines (below the resolved size)\n", mat, 1e3 * c.size, m);
+          continue;
+        }
+        const double m1 = sc.materials[sc.materials.id(mat)].density * std::numbers::pi / 6 * c.size * c.size * c.size;
+        n += m / m1;
+        say("    {:<10} {:>7.4g} mm: {:9.4g} kg, about {:.0f} particles\n", mat, 1e3 * c.size, m, m / m1);
+      }
+    for (const auto& [mat, frac] : f.lithology) {
+      double dmin = 0;
+      for (const auto& c : f.size_classes)
+        if (!fed_as_fines(sc, c, mat) && (dmin == 0 || c.size < dmin)) dmin = c.size;
+      if (dmin > 0) rayleigh_line(mat, dmin, fmt::format("feed '{}'", f.name));
+    }
+    say("    in all about {:.0f} particles", n);
+    if (fines > 0) say("; {:.4g} kg below the resolved size go to the fines ledger", fines);
+    say("\n");
+    fed_particles += n;
+  }
+  const double steps = std::round(sc.end / sc.dt);
+  say("  initial particles: {}; time step {:.4g} s", initial, sc.dt);
+  if (min_tr > 0) say(" = {:.1f} % of the smallest Rayleigh time ({})", 100 * sc.dt / min_tr, min_what);
+  say("\n  {:.0f} steps to t = {} s\n", steps, sc.end);
+  // cost: particle count grows from the initial to initial + fed; take the mean
+  return steps * (static_cast<double>(initial) + 0.5 * fed_particles);
+}
+
+/// Builds and sets up what a run builds before its first step (meshes and generators placed,
+/// particle files, feeders, parts and hinges, breakage and its step checks, measurements, the
+/// checkpoint given with --restart); throws what the run would throw. Prints the parts.
+void probe_setup(const Scenario& sc, const std::string& restart, bool quiet) {
+  RunOptions ro;
+  ro.out_dir = (fs::temp_directory_path() / "rubble-check-unused").string();
+  ro.quiet = true;
+  ro.restart = restart;
+  ScenarioRun probe(sc, ro);
+  probe.check_setup();
+  if (quiet) return;
+  const Simulation& sim = probe.simulation();
+  const auto& parts = sim.parts();
+  for (std::size_t k = 1; k < parts.size(); ++k) {
+    const Part& p = parts[k];
+    const double v = part_max_speed(sim, k);
+    if (p.hinged) {
+      fmt::print("  part '{}': hinged, {:.4g} kg, {:.4g} kg m^2 about its pin, on '{}'; up to {:.3g} m/s with its carrier\n",
+                 p.name, p.hinge.mass, p.pin_inertia, parts[p.hinge.carrier].name, v);
+    } else if (!p.motion.empty()) {
+      fmt::print("  part '{}': prescribed motion, points up to {:.3g} m/s\n", p.name, v);
+    } else {
+      fmt::print("  part '{}': fixed\n", p.name);
+    }
+  }
+  if (parts.size() > 1) fmt::print("  fastest machine point: {:.3g} m/s\n", max_wall_speed(sim));
+  for (const auto& c : probe.impact_checks())
+    fmt::print("  impact check: a {} fragment of d = {:.4g} mm at {:.3g} m/s is in contact {:.3g} s = {:.1f} steps "
+               "(at least 8, 20 recommended)\n",
+               c.material, 1e3 * c.d, c.v, c.contact_time, c.steps);
+}
+
+enum class FileKind { Scenario, Study, Calibration };
+
+/// A study has `scenarios` and `variants`; a calibration `parameters` and `targets`; anything
+/// else (an unreadable file too) is read as a scenario, whose reader names the problem.
+FileKind file_kind(const std::string& file) {
+  try {
+    const YAML::Node n = YAML::LoadFile(file);
+    if (!n.IsMap()) return FileKind::Scenario;
+    if (n["parameters"] && n["targets"]) return FileKind::Calibration;
+    if (n["scenarios"] && n["variants"]) return FileKind::Study;
+  } catch (const std::exception&) {
+  }
+  return FileKind::Scenario;
+}
+
+int check_study(const std::string& file, const std::string& profile) {
+  const study::StudySpec spec = study::load_study(file, profile);
+  const auto runs = study::plan_runs(spec);
+  fmt::print("{}: study '{}' ({} profile) is valid: {} variants, {} runs on {} cores\n", file, spec.name, spec.profile,
+             spec.variants.size(), runs.size(), spec.cores);
+  double total = 0;
+  for (const auto& r : runs) {
+    Scenario sc = load_scenario(r.scenario_file, r.set);
+    sc.seed = r.seed;
+    const double ps = report_scenario(sc, true);
+    total += ps;
+    if (r.replicate == 1) {
+      probe_setup(sc, {}, true);
+      fmt::print("  {}: {} ({}), t = {} s, about {:.3g} particle-steps a run{}; set up and checked\n", r.variant,
+                 r.scenario, fs::proximate(r.scenario_file).string(), sc.end, ps,
+                 sc.breakage.enabled ? " (before breakage adds fragments)" : "");
+    }
+  }
+  fmt::print("  expected cost: about {:.3g} particle-steps, {:.0f} core-hours at 3e6 particle-steps/s per core\n", total,
+             total / 3e6 / 3600);
+  return 0;
+}
+
+int check_calibration(const std::string& file, const std::string& profile) {
+  const study::CalibrationSpec spec = study::load_calibration(file, profile);
+  fmt::print("{}: calibration '{}' ({} profile) is valid: {} parameter(s), {} target(s), method {}, budget {}, {} "
+             "replicate(s)\n",
+             file, spec.name, spec.profile, spec.parameters.size(), spec.targets.size(), spec.method, spec.budget,
+             spec.replicates);
+  double per_eval = 0;
+  for (std::size_t k = 0; k < spec.stands.size(); ++k) {
+    const auto& st = spec.stands[k];
+    std::vector<std::string> sets = st.set;
+    for (const auto& p : spec.parameters) {
+      if (std::find(p.stands.begin(), p.stands.end(), k) == p.stands.end()) continue;
+      sets.push_back(fmt::format("{}={:.17g}", p.key, p.start));
+      for (const auto& t : p.tied) sets.push_back(fmt::format("{}={:.17g}", t, p.start));
+    }
+    const Scenario sc = load_scenario(st.file, sets);
+    probe_setup(sc, {}, true);
+    const int runs = st.replicates > 0 ? st.replicates : spec.replicates;
+    const double ps = report_scenario(sc, true);
+    per_eval += runs * ps;
+    fmt::print("  stand '{}' ({}): {} run(s) an evaluation, about {:.3g} particle-steps each; set up and checked at "
+               "the start values\n",
+               st.name, fs::proximate(st.file).string(), runs, ps);
+  }
+  const double evals = spec.method == "grid" ? std::pow(spec.grid, static_cast<double>(spec.parameters.size()))
+                                             : spec.budget + (spec.scan ? 8.0 * static_cast<double>(spec.parameters.size()) : 0.0);
+  fmt::print("  expected cost: about {:.0f} evaluations (with the scans), {:.3g} particle-steps, {:.2g} h on {} cores "
+             "at 3e6 particle-steps/s per core\n",
+             evals, evals * per_eval, evals * per_eval / 3e6 / 3600 / spec.cores, spec.cores);
+  return 0;
+}
+
+} // namespace
+
+int check_file(const std::string& file, const std::vector<std::string>& sets, const std::string& restart,
+               const std::string& profile) {
+  const FileKind kind = file_kind(file);
+  if (kind != FileKind::Scenario) {
+    if (!sets.empty()) throw InputError(fmt::format("--set '{}': overrides apply to a scenario; {} is a {} file", sets[0], file,
+                                                    kind == FileKind::Study ? "study" : "calibration"));
+    if (!restart.empty()) throw InputError(fmt::format("--restart applies to a scenario; {} is not one", file));
+    return kind == FileKind::Study ? check_study(file, profile) : check_calibration(file, profile);
+  }
+  if (profile != "full") throw InputError(fmt::format("--profile '{}': profiles belong to study and calibration files; {} is a scenario", profile, file));
+  const Scenario sc = load_scenario(file, sets);
+  fmt::print("{}: scenario '{}' is valid\n", file, sc.name);
+  const double ps = report_scenario(sc, false);
+  probe_setup(sc, restart, false);
+  fmt::print("  expected cost: about {:.3g} particle-steps, {:.0f} s at 3e6 particle-steps/s per core\n", ps, ps / 3e6);
+  fmt::print("  set-up: everything a run builds before its first step was built and checked\n");
+  return 0;
+}
+
+} // namespace rubble::app

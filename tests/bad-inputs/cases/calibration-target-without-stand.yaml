@@ -1,0 +1,12 @@
+# expect: calibration-target-without-stand.yaml:12 | target 'onset' | stand
+# commands: check calibrate
+name: bad
+stands:
+  - {name: pour, file: ../../../studies/calibration/pouring-stand.yaml}
+  - {name: incline, file: ../../../studies/calibration/inclined-plane.yaml, replicates: 1}
+parameters:
+  - {name: mu_r, key: interactions.0.rolling_friction, bounds: [0.1, 0.9]}
+targets:
+  - {stand: pour, name: poured, summary: measurements.lower.mass_kg, value: 1.5}
+  # several stands: every target names its stand
+  - {name: onset, summary: measurements.onset.angle_deg, value: 22}
