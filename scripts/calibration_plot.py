@@ -5,7 +5,8 @@ usage: calibration_plot.py CAL_DIR
 
 Reads CAL_DIR/calibration.json and CAL_DIR/evaluations.csv (written by `rubble calibrate`).
 Two parameters: the objective map (every evaluation in the parameter plane, coloured by
-log10 objective, the best with its uncertainty bars) beside the convergence (best objective so
+log10 objective, the best with its uncertainty bars and the noise region of the fitted
+quadratic) beside the convergence (best objective so
 far against the evaluation). One parameter: the objective against it, the noise band and the
 best with its uncertainty, beside the convergence. More: the convergence alone.
 Written as calibration.png.part, then renamed. Runs with Debian's /usr/bin/python3.
@@ -55,6 +56,16 @@ def main(d):
         b0, b1 = best[names[0]], best[names[1]]
         ax.errorbar([b0["value"]], [b1["value"]], xerr=[b0["uncertainty"]], yerr=[b1["uncertainty"]], fmt="r*", ms=14,
                     capsize=4, label="best ± uncertainty")
+        # the noise region of the fitted quadratic: its projections are the half-widths, its tilt
+        # the parameters' correlation
+        q = cal.get("quadratic", {})
+        if q.get("ok"):
+            w0, w1 = q["half_width"][names[0]], q["half_width"][names[1]]
+            rho = q["correlation"].get(f"{names[0]},{names[1]}", 0.0)
+            ts = [2 * math.pi * k / 120 for k in range(121)]
+            ax.plot([b0["value"] + w0 * math.cos(t) for t in ts],
+                    [b1["value"] + w1 * (rho * math.cos(t) + math.sqrt(max(0.0, 1 - rho * rho)) * math.sin(t)) for t in ts],
+                    "r-", lw=1, label="quadratic: objective < best + noise")
         lo0, hi0 = cal["parameters"][0]["bounds"]
         lo1, hi1 = cal["parameters"][1]["bounds"]
         ax.set_xlim(lo0, hi0)

@@ -32,7 +32,7 @@ targets:
   - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 1.2448, uncertainty: 0.039}
   - {stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: 22.142, uncertainty: 0.1}
   - {stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: 31.248, uncertainty: 0.1}
-objective: relative
+objective: uncertainty   # residuals over the targets' uncertainties: the precise incline angles weigh more than the noisy pour
 replicates: 3
 seed: 1
 method: bobyqa

@@ -32,7 +32,7 @@ targets:
   - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 1.19, uncertainty: 0.092}
   - {stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: 11.660, uncertainty: 0.1}
   - {stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: 38.926, uncertainty: 0.1}
-objective: relative
+objective: uncertainty   # residuals over the targets' uncertainties: the precise incline angles weigh more than the noisy pour
 replicates: 3
 seed: 1
 method: bobyqa

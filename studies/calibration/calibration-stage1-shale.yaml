@@ -32,7 +32,7 @@ targets:
   - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 1.2902, uncertainty: 0.153}
   - {stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: 35.269, uncertainty: 0.1}
   - {stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: 35.269, uncertainty: 0.1}
-objective: relative
+objective: uncertainty   # residuals over the targets' uncertainties: the precise incline angles weigh more than the noisy pour
 replicates: 3
 seed: 1
 method: bobyqa

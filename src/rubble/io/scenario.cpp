@@ -353,6 +353,14 @@ RegionSpec read_region(const YNode& r) {
   return out;
 }
 
+/// A measurement's `range: [from, to]` of lengths, 0 <= from < to.
+void read_range(const YNode& n, const char* what, MeasureSpec& out) {
+  const std::vector<double> r = n.quantities(Dimension::Length);
+  if (r.size() != 2 || !(r[0] >= 0) || !(r[1] > r[0])) n.fail(fmt::format("expected [from, to] {} with 0 <= from < to", what));
+  out.range_lo = r[0];
+  out.range_hi = r[1];
+}
+
 MeasureSpec read_measure(const YNode& m, const Scenario& s) {
   MeasureSpec out;
   out.name = m.at("name").str();
@@ -372,11 +380,7 @@ MeasureSpec read_measure(const YNode& m, const Scenario& s) {
     if (out.start < 0) m.at("start").fail("start must be >= 0");
     out.part = require_part(m.at("part"));
     if (auto d = m.get("direction")) out.direction = read_unit(*d, "direction");
-    const std::vector<double> r = m.at("range").quantities(Dimension::Length);
-    if (r.size() != 2 || !(r[0] >= 0) || !(r[1] > r[0]))
-      m.at("range").fail("expected [from, to] displacements with 0 <= from < to");
-    out.range_lo = r[0];
-    out.range_hi = r[1];
+    read_range(m.at("range"), "displacements", out);
   } else if (out.type == "rebound") {
     m.allow_keys({"name", "type", "point", "normal"});
     out.point = m.at("point").vec3(Dimension::Length);
@@ -393,11 +397,7 @@ MeasureSpec read_measure(const YNode& m, const Scenario& s) {
     out.region = read_region(m.at("region"));
     out.point = m.at("point").vec3(Dimension::Length);
     if (auto n = m.get("normal")) out.normal = read_unit(*n, "normal");
-    const std::vector<double> r = m.at("range").quantities(Dimension::Length);
-    if (r.size() != 2 || !(r[0] >= 0) || !(r[1] > r[0]))
-      m.at("range").fail("expected [from, to] radial distances from the heap's axis with 0 <= from < to");
-    out.range_lo = r[0];
-    out.range_hi = r[1];
+    read_range(m.at("range"), "radial distances from the heap's axis", out);
     out.bin = m.quantity("bin", Dimension::Length, 0.0);
     if (out.bin < 0 || (m.get("bin") && !(out.bin > 0))) m.at("bin").fail("bin must be > 0");
     out.still = m.quantity("still", Dimension::Velocity, 0.05);
@@ -615,7 +615,7 @@ Scenario parse_scenario(YNode root, const std::string& path, const std::vector<s
     }
 
   if (auto out = root.get("output")) {
-    out->allow_keys({"every", "checkpoint_every", "vtk", "plots", "fields", "wear_coefficient", "stl"});
+    out->allow_keys({"every", "checkpoint_every", "vtk", "plots", "fields", "wear_coefficient", "stl", "final_particles"});
     s.output.every = out->quantity("every", Dimension::Time, s.output.every);
     require_positive(*out, s.output.every, "output.every");
     s.output.checkpoint_every = out->quantity("checkpoint_every", Dimension::Time, 0.0);
@@ -623,6 +623,7 @@ Scenario parse_scenario(YNode root, const std::string& path, const std::vector<s
     if (auto v = out->get("vtk")) s.output.vtk = v->boolean();
     if (auto p = out->get("plots")) s.output.plots = p->boolean();
     if (auto p = out->get("stl")) s.output.stl = p->boolean();
+    if (auto p = out->get("final_particles")) s.output.final_particles = p->boolean();
     if (auto w = out->get("wear_coefficient")) {
       s.output.wear_coefficient = w->number();
       if (!(s.output.wear_coefficient >= 0)) w->fail("wear_coefficient (Archard k/H, 1/Pa) must be >= 0");

@@ -124,6 +124,7 @@ struct OutputSpec {
   bool vtk = true;                ///< particle and geometry VTK series
   bool plots = true;              ///< PNG plots at the end (python3-matplotlib)
   bool stl = false;               ///< every part as a binary STL at its pose, at every frame
+  bool final_particles = false;   ///< final.xyz at the end: id x y z radius material vx vy vz, a particle file
   std::vector<std::string> fields; ///< extra particle fields in VTK output
   double wear_coefficient = -1;    ///< Archard k/H [1/Pa]; < 0: no wear output
 };

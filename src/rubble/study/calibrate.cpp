@@ -431,6 +431,9 @@ public:
       for (std::size_t st = 0; st < s_.stands.size(); ++st)
         for (int r = 0; r < runs_of(st); ++r) jobs.push_back({k, st, r});
     }
+    // the stands declared to run once an evaluation (no randomness, usually small) first, so
+    // that the others come last and the last of them can take the cores left free
+    std::stable_partition(jobs.begin(), jobs.end(), [&](const Job& j) { return s_.stands[j.stand].replicates > 0; });
     // the runs, up to `cores` at a time, one thread each
     std::size_t next = 0;
     std::map<pid_t, Job> running;
@@ -444,7 +447,12 @@ public:
         const Job j = jobs[next++];
         const fs::path dir = run_dir(j.eval, j.stand, j.rep);
         fs::create_directories(dir);
-        running[launch(o_.exe, args(j.eval, j.stand, j.rep), (dir / "log.txt").string())] = j;
+        // one thread a run; more when fewer runs are left than cores are free (results do not
+        // depend on the thread count, so this only shortens the batch)
+        const std::size_t free_cores = static_cast<std::size_t>(cores_) - running.size();
+        const std::size_t left = jobs.size() - next + 1;
+        const int threads = static_cast<int>(std::max<std::size_t>(1, free_cores / left));
+        running[launch(o_.exe, args(j.eval, j.stand, j.rep, threads), (dir / "log.txt").string())] = j;
       }
       if (running.empty()) break;
       int st = 0;
@@ -565,8 +573,9 @@ public:
                             "fixed, within which the objective stays below best + noise; and the extent along the "
                             "parameter, the others free, of the region below best + noise of a quadratic fitted to the "
                             "evaluations nearest the best (noise: the objective that the replicates' standard error and "
-                            "the targets' uncertainties alone make). No minimum of the quadratic: the whole range";
-    json pj = {{"ok", prof.ok}, {"points", prof.points}, {"rms_residual", prof.rms_residual}};
+                            "the targets' uncertainties alone make, or twice the fit's rms residual when that is "
+                            "larger). No minimum of the quadratic: the whole range";
+    json pj = {{"ok", prof.ok}, {"points", prof.points}, {"rms_residual", prof.rms_residual}, {"noise", prof.noise}};
     if (!prof.ok) pj["note"] = prof.note;
     if (prof.ok) {
       json hw = json::object(), corr = json::object(), mn = json::object();
@@ -615,6 +624,19 @@ private:
     for (double v : th) k += num17(v) + ";";
     return k;
   }
+  /// What the runs of an evaluation depend on besides the parameters: the stands, their
+  /// overrides, the seeds and the targets read (a cached evaluation made otherwise is not reused;
+  /// target values and the objective's form may change, the objective is recomputed).
+  [[nodiscard]] std::string runs_key() const {
+    std::string k = fmt::format("seed {} replicates {}", s_.seed, s_.replicates);
+    for (const auto& st : s_.stands) {
+      k += fmt::format("|{} {} {}", st.name, st.file, st.replicates);
+      for (const auto& o : st.set) k += ";" + o;
+    }
+    for (const auto& p : s_.parameters) k += "|" + p.key;
+    for (const auto& t : s_.targets) k += "|" + t.summary + t.output + t.curve_x + t.curve_y;
+    return k;
+  }
   /// Runs of a stand per evaluation: the calibration's replicates, or 1 for a stand without randomness.
   [[nodiscard]] int runs_of(std::size_t stand) const {
     return s_.stands[stand].replicates > 0 ? s_.stands[stand].replicates : s_.replicates;
@@ -623,9 +645,9 @@ private:
     if (s_.stands.size() == 1) return out_ / "evals" / fmt::format("e{:04d}-r{}", eval, rep + 1);
     return out_ / "evals" / fmt::format("e{:04d}-{}-r{}", eval, s_.stands[stand].name, rep + 1);
   }
-  [[nodiscard]] std::vector<std::string> args(std::size_t eval, std::size_t stand, int rep) const {
+  [[nodiscard]] std::vector<std::string> args(std::size_t eval, std::size_t stand, int rep, int threads) const {
     std::vector<std::string> a = {"run", s_.stands[stand].file, "--out", run_dir(eval, stand, rep).string(), "--seed",
-                                  std::to_string(s_.seed + static_cast<std::uint64_t>(rep)), "--threads", "1",
+                                  std::to_string(s_.seed + static_cast<std::uint64_t>(rep)), "--threads", std::to_string(threads),
                                   "--set", "output.plots=false", "--set", "output.vtk=false"};
     for (const auto& o : overrides_at(s_, stand, evals[eval].theta)) {
       a.push_back("--set");
@@ -742,6 +764,13 @@ private:
         e.y_mean = j.at("y_mean").get<std::vector<double>>();
         e.y_sd = j.at("y_sd").get<std::vector<double>>();
         if (e.theta.size() != s_.parameters.size() || static_cast<int>(e.y.size()) != s_.replicates) continue;
+        // runs made otherwise (other stands, overrides, seeds) are not this calibration's
+        if (!j.contains("runs") || j.at("runs").get<std::string>() != runs_key()) continue;
+        bool fits = true;
+        for (std::size_t r = 0; r < e.y.size(); ++r)
+          fits = fits && e.y[r].size() == nscalar_ && e.curves[r].size() == s_.targets.size() - nscalar_;
+        if (!fits) continue;
+        finish(e); // the objective from the stored readings, for this file's targets and objective
         evals.push_back(std::move(e));
         cache_[key_of(evals.back().theta)] = evals.size() - 1;
       } catch (const std::exception&) {
@@ -752,7 +781,7 @@ private:
   }
   void append_cache(const Evaluation& e) const {
     const json j = {{"theta", e.theta}, {"phase", e.phase}, {"y", e.y}, {"curves", e.curves}, {"objective", e.objective},
-                    {"objective_sd", e.objective_sd}, {"y_mean", e.y_mean}, {"y_sd", e.y_sd}};
+                    {"objective_sd", e.objective_sd}, {"y_mean", e.y_mean}, {"y_sd", e.y_sd}, {"runs", runs_key()}};
     std::ofstream(out_ / "evaluations.jsonl", std::ios::app) << j.dump() << "\n";
   }
 
@@ -952,6 +981,16 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
     }
     const std::size_t ncoef = 1 + n + n * (n + 1) / 2;
     prof = fit_quadratic_profile(pts, fs, centre, delta, 3 * ncoef);
+    // a chaotic stand (a pour that jams now and then) scatters the objective around any smooth
+    // model by more than the targets' uncertainties say: differences below twice the fit's rms
+    // residual are noise too, and the region widens with it (half-widths go as sqrt(noise))
+    if (prof.ok && 2 * prof.rms_residual > delta) {
+      const double wider = std::sqrt(2 * prof.rms_residual / delta);
+      for (auto& h : prof.half_width) h *= wider;
+      prof.noise = 2 * prof.rms_residual;
+    } else {
+      prof.noise = delta;
+    }
     for (std::size_t p = 0; p < n; ++p) {
       const auto& cp = spec.parameters[p];
       if (prof.ok) {

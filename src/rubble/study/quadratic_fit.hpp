@@ -21,6 +21,7 @@ struct QuadraticProfile {
   std::vector<std::vector<double>> hessian, correlation;
   std::size_t points = 0;                 ///< points used
   double rms_residual = 0;                ///< of the fit, in objective units
+  double noise = 0;                       ///< the noise level the half-widths are for (set by the caller)
 };
 
 /// Least-squares quadratic through `points` (each of dimension n) with objective values `f`,

@@ -628,6 +628,7 @@ RunResult ScenarioRun::run() {
   } else {
     write_checkpoint();
   }
+  if (sc_.output.final_particles && !stopped) write_final_particles();
   write_final(wall, !stopped, ps_sum);
   RunResult res;
   res.completed = !stopped;
@@ -635,6 +636,20 @@ RunResult ScenarioRun::run() {
   res.particle_steps = ps_sum;
   res.summary_json = path("summary.json");
   return res;
+}
+
+void ScenarioRun::write_final_particles() const {
+  // a particle file another scenario can start from (a settled bed): every particle in the
+  // system at the end, with its material and velocity, positions to 1e-9 m
+  const ParticleStore& ps = sim_->particles();
+  std::string t = fmt::format("# {} at t = {} s: id x y z radius material vx vy vz\n", sc_.name, sim_->time());
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (ps.removed(static_cast<Index>(i))) continue;
+    const Vec3 x = ps.x()[i], v = ps.v()[i];
+    t += fmt::format("{} {:.9f} {:.9f} {:.9f} {:.9g} {} {:.6g} {:.6g} {:.6g}\n", ps.id()[i], x.x, x.y, x.z, ps.radius()[i],
+                     sc_.materials[ps.material()[i]].name, v.x, v.y, v.z);
+  }
+  write_file_atomic(path("final.xyz"), t);
 }
 
 void ScenarioRun::write_final(double wall_s, bool completed, double particle_steps) {

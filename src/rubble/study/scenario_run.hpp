@@ -91,6 +91,7 @@ private:
   void write_checkpoint() const;
   void read_checkpoint(const std::string& path);
   void write_final(double wall_s, bool completed, double particle_steps);
+  void write_final_particles() const;
   [[nodiscard]] double mass_in_system() const;
   [[nodiscard]] std::string path(const std::string& name) const;
 
