@@ -258,7 +258,7 @@ TEST(ScenarioErrors, UnknownKeysInEverySection) {
       {"box sink", "sinks", "sinks: [{type: box, min: [0, 0, 0], max: [1, 1, 1], normal: 1}]", "normal",
        "sinks[0].normal: unknown key 'normal' (allowed here: name, type, min, max)"},
       {"output", "output", "output: {every: 0.01 s, vtu: true}", "vtu",
-       "output.vtu: unknown key 'vtu' (allowed here: every, checkpoint_every, vtk, plots, fields, wear_coefficient, stl)"},
+       "output.vtu: unknown key 'vtu' (allowed here: every, checkpoint_every, vtk, plots, fields, wear_coefficient, stl, final_particles)"},
       {"analysis", "analysis", "analysis: {sieve: 1 mm}", "sieve",
        "analysis.sieve: unknown key 'sieve' (allowed here: stabilisation_interval, stabilisation_count, sieve_anchor, "
        "reference_psd)"},
