@@ -240,6 +240,42 @@ cores: 2
   EXPECT_NE(log.find("interactions.0.rolling_friction=5"), std::string::npos) << log;
 }
 
+TEST(Calibration, CurveTargetFindsTheModulusThatMadeTheCurve) {
+  // A curve target alone (no scalar target): the piston's force-displacement curve of the
+  // settled-fill compression stand, made here at E = 1.5e8 Pa over a 10 mm stroke, against a
+  // grid of 1.0, 1.5 and 2.0e8 Pa. Every evaluation compresses the same packing and the run is
+  // deterministic, so the grid point 1.5e8 reproduces the curve exactly (objective 0) and must
+  // be the best; the other two must not fit (objective > 0).
+  TempDir dir;
+  const std::vector<std::string> common{"time.end=0.25 s", "measure.0.range=[2 mm, 10 mm]"};
+  auto sets = common;
+  sets.push_back("materials.0.youngs_modulus=1.5e8 Pa");
+  (void)run_stand(dir, "compression-bed.yaml", "truth", sets);
+  const std::string cal = dir.write("curve.yaml", fmt::format(R"(name: curve
+stand: {0}compression-bed.yaml
+set: ["{1}", "{2}"]
+parameters:
+  - {{name: E, key: materials.0.youngs_modulus, bounds: [1e8, 2e8]}}
+targets:
+  - {{name: force, curve: {{file: {3}, x: displacement_m, y: force_N}}, output: press.csv}}
+method: grid
+grid: 3
+scan: false
+cores: 2
+)", kCal, common[0], common[1], dir.file("truth/press.csv")));
+  const std::string out = dir.file("cal");
+  const std::vector<std::string> args{"calibrate", cal, "--out", out};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  const auto c = read_json(out + "/calibration.json");
+  EXPECT_DOUBLE_EQ(c.at("best").at("E").at("value").get<double>(), 1.5e8);
+  EXPECT_EQ(c.at("objective").get<double>(), 0.0);
+  const Csv ev = read_csv(out + "/evaluations.csv");
+  ASSERT_EQ(ev.rows.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k)
+    if (ev.num(k, "E") != 1.5e8) EXPECT_GT(ev.num(k, "objective"), 0.0) << ev.num(k, "E");
+}
+
 TEST(Calibration, CalibrateResumesAndWritesItsOutputs) {
   TempDir dir;
   const std::string out = dir.file("cal");

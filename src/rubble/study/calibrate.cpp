@@ -520,7 +520,7 @@ public:
     csv += "\n";
     for (std::size_t k = 0; k < evals.size(); ++k) {
       const Evaluation& e = evals[k];
-      if (e.failed || e.y_mean.empty()) continue;
+      if (e.failed) continue;
       csv += fmt::format("{},{}", k, e.phase);
       for (double v : e.theta) csv += "," + num17(v);
       csv += "," + num17(e.objective) + "," + num17(e.objective_sd);
@@ -889,7 +889,7 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
   auto best_of = [&]() -> std::optional<std::size_t> {
     std::optional<std::size_t> b;
     for (std::size_t k = 0; k < cal.evals.size(); ++k)
-      if (!cal.evals[k].failed && !cal.evals[k].y_mean.empty() && (!b || cal.evals[k].objective < cal.evals[*b].objective)) b = k;
+      if (!cal.evals[k].failed && (!b || cal.evals[k].objective < cal.evals[*b].objective)) b = k;
     return b;
   };
   auto first = best_of();
@@ -941,7 +941,7 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
           // without a scan: the range of the evaluated points inside the noise band
           edge = bestE.theta[p];
           for (const auto& e : cal.evals)
-            if (!e.failed && !e.y_mean.empty() && e.objective <= limit)
+            if (!e.failed && e.objective <= limit)
               edge = sgn < 0 ? std::min(edge, e.theta[p]) : std::max(edge, e.theta[p]);
           crossed = true;
         }
@@ -970,7 +970,7 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
       centre[p] = (bestE.theta[p] - cp.lo) / (cp.hi - cp.lo);
     }
     for (const auto& e : cal.evals) {
-      if (e.failed || e.y_mean.empty()) continue;
+      if (e.failed) continue;
       std::vector<double> u(n);
       for (std::size_t p = 0; p < n; ++p) {
         const auto& cp = spec.parameters[p];
