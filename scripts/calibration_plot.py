@@ -31,7 +31,9 @@ def main(d):
     names = [p["name"] for p in cal["parameters"]]
     obj = [float(r["objective"]) for r in rows]
     best = cal["best"]
-    limit = cal["objective"] + cal["noise"]
+    # the noise the uncertainty is for: the targets' own, or the quadratic fit's scatter when larger
+    q = cal.get("quadratic", {})
+    limit = cal["objective"] + max(cal["noise"], q.get("noise", 0.0) if q.get("ok") else 0.0)
     n = len(names)
     fig, axes = plt.subplots(1, 2 if n <= 2 else 1, figsize=(11 if n <= 2 else 6, 4.5), squeeze=False)
     axes = axes[0]
