@@ -431,8 +431,7 @@ public:
       for (std::size_t st = 0; st < s_.stands.size(); ++st)
         for (int r = 0; r < runs_of(st); ++r) jobs.push_back({k, st, r});
     }
-    // the stands declared to run once an evaluation (no randomness, usually small) first, so
-    // that the others come last and the last of them can take the cores left free
+    // the stands declared to run once an evaluation (no randomness, usually small) first
     std::stable_partition(jobs.begin(), jobs.end(), [&](const Job& j) { return s_.stands[j.stand].replicates > 0; });
     // the runs, up to `cores` at a time, one thread each
     std::size_t next = 0;
@@ -447,12 +446,10 @@ public:
         const Job j = jobs[next++];
         const fs::path dir = run_dir(j.eval, j.stand, j.rep);
         fs::create_directories(dir);
-        // one thread a run; more when fewer runs are left than cores are free (results do not
-        // depend on the thread count, so this only shortens the batch)
-        const std::size_t free_cores = static_cast<std::size_t>(cores_) - running.size();
-        const std::size_t left = jobs.size() - next + 1;
-        const int threads = static_cast<int>(std::max<std::size_t>(1, free_cores / left));
-        running[launch(o_.exe, args(j.eval, j.stand, j.rep, threads), (dir / "log.txt").string())] = j;
+        // one thread a run: a run given the cores that look free here would spin against
+        // whatever else shares the machine (measured: a one-particle incline with 2 threads beside
+        // another calibration ran for minutes instead of seconds)
+        running[launch(o_.exe, args(j.eval, j.stand, j.rep), (dir / "log.txt").string())] = j;
       }
       if (running.empty()) break;
       int st = 0;
@@ -645,9 +642,9 @@ private:
     if (s_.stands.size() == 1) return out_ / "evals" / fmt::format("e{:04d}-r{}", eval, rep + 1);
     return out_ / "evals" / fmt::format("e{:04d}-{}-r{}", eval, s_.stands[stand].name, rep + 1);
   }
-  [[nodiscard]] std::vector<std::string> args(std::size_t eval, std::size_t stand, int rep, int threads) const {
+  [[nodiscard]] std::vector<std::string> args(std::size_t eval, std::size_t stand, int rep) const {
     std::vector<std::string> a = {"run", s_.stands[stand].file, "--out", run_dir(eval, stand, rep).string(), "--seed",
-                                  std::to_string(s_.seed + static_cast<std::uint64_t>(rep)), "--threads", std::to_string(threads),
+                                  std::to_string(s_.seed + static_cast<std::uint64_t>(rep)), "--threads", "1",
                                   "--set", "output.plots=false", "--set", "output.vtk=false"};
     for (const auto& o : overrides_at(s_, stand, evals[eval].theta)) {
       a.push_back("--set");
