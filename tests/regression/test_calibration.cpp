@@ -1,6 +1,7 @@
 // The calibration stands (studies/calibration/) against independent numbers, and
 // `rubble calibrate` end to end: recovery of a known parameter within its reported
 // uncertainty, resume without repeating evaluations, its outputs, and bad files refused.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -374,6 +375,51 @@ TEST(Calibration, BadCalibrationFilesExit2NamingFileLineAndKey) {
     EXPECT_FALSE(fs::exists(out)) << "nothing is run or written for a refused file";
   }
 }
+
+} // namespace
+} // namespace rubble::regression
+
+namespace rubble::regression {
+namespace {
+
+// Every shipped calibration file, in every profile it defines: `rubble check` sets up each of
+// its stands at the start values, as `rubble calibrate` would, and prints the expected number of
+// evaluations (the file, its stands and the bounds all load).
+std::vector<std::string> shipped_calibrations() {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(kCal))
+    if (e.path().extension() == ".yaml" && e.path().stem().string().rfind("calibration-", 0) == 0)
+      out.push_back(e.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+class ShippedCalibration : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedCalibration, ChecksInEveryProfile) {
+  TempDir dir;
+  const std::string file = kCal + GetParam() + ".yaml";
+  std::vector<std::string> profiles{"full"};
+  const std::string text = read_bytes(file);
+  for (const char* p : {"quick", "identify", "grid"})
+    if (text.find(std::string("\n  ") + p + ":") != std::string::npos) profiles.push_back(p);
+  for (const auto& p : profiles) {
+    SCOPED_TRACE(p);
+    const std::vector<std::string> args{"check", file, "--profile", p};
+    const Result r = run(dir, args);
+    EXPECT_EQ(r.code, 0) << describe(args, r);
+    EXPECT_NE(r.output.find("is valid"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("expected cost: about"), std::string::npos) << r.output;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, ShippedCalibration, ::testing::ValuesIn(shipped_calibrations()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
 
 } // namespace
 } // namespace rubble::regression
