@@ -10,7 +10,8 @@
 # enough (Calibration.PistonForceBalancesTheCylinder). Choices (none in the paper): the
 # piston speed, 50 mm/s - a laboratory press is far slower; the stand checks that the
 # dynamic part of the force stays small (the balance above) - and the fit range.
-# Calibrated with it: Young's modulus (and Poisson's ratio) against a measured curve.
+# Young's modulus is calibrated on compression-bed.yaml, this stand on one settled fill of it
+# (a pour at each trial modulus packs differently; calibration-compression.yaml).
 name: compression
 seed: 1
 # the stand's own materials (Tables 4-5 values), so that a calibration can set them by key:
