@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -158,6 +159,15 @@ inline Csv read_csv(const std::string& path) {
 }
 
 inline nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(read_bytes(path)); }
+
+/// A gtest parameter name from any text: every character but letters and digits becomes '_'.
+inline std::string test_name(std::string n) {
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+/// For INSTANTIATE_TEST_SUITE_P over strings.
+inline std::string string_param_name(const ::testing::TestParamInfo<std::string>& i) { return test_name(i.param); }
 
 /// The parts of a rubble .vtu file (appended raw data, UInt64 block headers) that the tests
 /// need: the points and the Float64 point arrays by name. Written from the VTK file format

@@ -106,12 +106,7 @@ TEST_P(BadInput, RefusedWithExit2AndTheSameMessageFromCheckAndTheCommand) {
     EXPECT_EQ(messages[k], messages[0]) << c.commands[k] << " and " << c.commands[0] << " must refuse alike";
 }
 
-std::string case_name(const ::testing::TestParamInfo<Case>& info) {
-  std::string n = info.param.name;
-  for (char& ch : n)
-    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  return n;
-}
+std::string case_name(const ::testing::TestParamInfo<Case>& info) { return test_name(info.param.name); }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(corpus()), case_name);
 

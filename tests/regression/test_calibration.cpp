@@ -413,13 +413,7 @@ TEST_P(ShippedCalibration, ChecksInEveryProfile) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Shipped, ShippedCalibration, ::testing::ValuesIn(shipped_calibrations()),
-                         [](const ::testing::TestParamInfo<std::string>& i) {
-                           std::string n = i.param;
-                           for (char& c : n)
-                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Shipped, ShippedCalibration, ::testing::ValuesIn(shipped_calibrations()), string_param_name);
 
 } // namespace
 } // namespace rubble::regression

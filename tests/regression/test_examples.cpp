@@ -223,13 +223,7 @@ TEST_P(Example, CheckPrintsRayleighTimes) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Shipped, Example, ::testing::ValuesIn(example_files()),
-                         [](const ::testing::TestParamInfo<std::string>& i) {
-                           std::string n = i.param;
-                           for (char& c : n)
-                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Shipped, Example, ::testing::ValuesIn(example_files()), string_param_name);
 
 TEST(Examples, AtLeastTheDocumentedOnesExist) {
   const auto ex = example_files();
