@@ -16,6 +16,7 @@
 # packing resists with more and larger contacts; a stiffer bed in the sense of Hertz shows only
 # at high load. Whether a laboratory curve is in the same regime is the user's judgement:
 # compare its shape with press.csv before trusting the fitted modulus.
+# A shorter stroke is too rough to fit: over 10 mm a fit from 3e8 Pa stopped at 5.7e7 Pa (measured).
 name: compression-bed
 seed: 1
 # the stand's own materials (Tables 4-5 values): materials.0 is the rock
