@@ -181,16 +181,12 @@ int check_calibration(const std::string& file, const std::string& profile) {
              "replicate(s)\n",
              file, spec.name, spec.profile, spec.parameters.size(), spec.targets.size(), spec.method, spec.budget,
              spec.replicates);
+  std::vector<double> start;
+  for (const auto& p : spec.parameters) start.push_back(p.start);
   double per_eval = 0;
   for (std::size_t k = 0; k < spec.stands.size(); ++k) {
     const auto& st = spec.stands[k];
-    std::vector<std::string> sets = st.set;
-    for (const auto& p : spec.parameters) {
-      if (std::find(p.stands.begin(), p.stands.end(), k) == p.stands.end()) continue;
-      sets.push_back(fmt::format("{}={:.17g}", p.key, p.start));
-      for (const auto& t : p.tied) sets.push_back(fmt::format("{}={:.17g}", t, p.start));
-    }
-    const Scenario sc = load_scenario(st.file, sets);
+    const Scenario sc = load_scenario(st.file, study::overrides_at(spec, k, start));
     probe_setup(sc, {}, true);
     const int runs = st.replicates > 0 ? st.replicates : spec.replicates;
     const double ps = report_scenario(sc, true);

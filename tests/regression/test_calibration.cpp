@@ -28,6 +28,11 @@ nlohmann::json run_stand(const TempDir& dir, const std::string& stand, const std
   return read_json(dir.file(out + "/summary.json"));
 }
 
+/// `rubble calibrate` of a shipped calibration file's quick profile into `out`.
+std::vector<std::string> quick_calibration(const std::string& file, const std::string& out) {
+  return {"calibrate", kCal + file, "--profile", "quick", "--out", out};
+}
+
 TEST(Calibration, EllipseReadingIsTheRestitutionOfAFrictionlessNormalDrop) {
   // A sphere dropped without friction or spin onto a plate (from 4 m) rebounds with the
   // contact's restitution; the apex then reads it. Two checks:
@@ -169,7 +174,7 @@ TEST(Calibration, CalibrateRecoversTheRollingFrictionOfTheInclinedPlane) {
   // that uncertainty must be narrower than +-0.1.
   TempDir dir;
   const std::string out = dir.file("cal");
-  const std::vector<std::string> args{"calibrate", kCal + "calibration-incline.yaml", "--profile", "quick", "--out", out};
+  const std::vector<std::string> args = quick_calibration("calibration-incline.yaml", out);
   const Result r = run(dir, args);
   ASSERT_EQ(r.code, 0) << describe(args, r);
   const auto c = read_json(out + "/calibration.json");
@@ -280,7 +285,7 @@ cores: 2
 TEST(Calibration, CalibrateResumesAndWritesItsOutputs) {
   TempDir dir;
   const std::string out = dir.file("cal");
-  const std::vector<std::string> args{"calibrate", kCal + "calibration-restitution.yaml", "--profile", "quick", "--out", out};
+  const std::vector<std::string> args = quick_calibration("calibration-restitution.yaml", out);
   const Result r1 = run(dir, args);
   ASSERT_EQ(r1.code, 0) << describe(args, r1);
   const auto c1 = read_json(out + "/calibration.json");
@@ -314,7 +319,7 @@ TEST(Calibration, PouringStandStage2SetsEveryTiedKeyToTheSameValue) {
   // evaluation must carry the three keys at one value, and the poured mass must respond to it.
   TempDir dir;
   const std::string out = dir.file("cal");
-  const std::vector<std::string> args{"calibrate", kCal + "calibration-stage2.yaml", "--profile", "quick", "--out", out};
+  const std::vector<std::string> args = quick_calibration("calibration-stage2.yaml", out);
   const Result r = run(dir, args);
   ASSERT_EQ(r.code, 0) << describe(args, r);
   const Csv ev = read_csv(out + "/evaluations.csv");

@@ -76,6 +76,7 @@ TEST(QuadraticFit, AValleyWithoutMinimumIsReportedAsNotDetermined) {
     }
   const auto q = fit_quadratic_profile(x, f, {0.5, 0.5}, 0.01, 25);
   EXPECT_FALSE(q.ok);
+  EXPECT_TRUE(q.no_minimum);
   EXPECT_NE(q.note.find("no minimum"), std::string::npos) << q.note;
 }
 

@@ -256,18 +256,18 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
     } else {
       for (std::size_t k = 0; k < s.stands.size(); ++k) cp.stands.push_back(k);
     }
+    std::vector<YNode> tied;
+    if (auto t = p.get("tied")) tied = t->items(true);
+    for (const auto& tk : tied) cp.tied.push_back(tk.str());
     for (std::size_t k : cp.stands) {
       if (!key_exists(trees[k], cp.key))
         p.at("key").fail(fmt::format("key path '{}' does not exist in the stand {} (give the value in the stand, "
                                      "e.g. an `interactions` entry, then calibrate it{})", cp.key, s.stands[k].file,
                                      s.stands.size() > 1 ? ", or limit the parameter to some stands with `stands:`" : ""));
-      if (auto t = p.get("tied"))
-        for (const auto& tk : t->items(true))
-          if (!key_exists(trees[k], tk.str()))
-            tk.fail(fmt::format("key path '{}' does not exist in the stand {}", tk.str(), s.stands[k].file));
+      for (const auto& tk : tied)
+        if (!key_exists(trees[k], tk.str()))
+          tk.fail(fmt::format("key path '{}' does not exist in the stand {}", tk.str(), s.stands[k].file));
     }
-    if (auto t = p.get("tied"))
-      for (const auto& tk : t->items(true)) cp.tied.push_back(tk.str());
     const YNode b = p.at("bounds");
     const std::vector<double> v = b.quantities(Dimension::Dimensionless);
     if (v.size() != 2) b.fail("expected [lower, upper]");
@@ -361,10 +361,6 @@ double calibration_objective(const CalibrationSpec& spec, const std::vector<doub
   return J;
 }
 
-namespace {
-
-/// A stand's overrides, then every parameter set in it (and its tied keys) at theta: what one
-/// run of an evaluation sets, and what calibrated.yaml is made from.
 std::vector<std::string> overrides_at(const CalibrationSpec& s, std::size_t stand, const std::vector<double>& theta) {
   std::vector<std::string> sets = s.stands[stand].set;
   for (std::size_t p = 0; p < s.parameters.size(); ++p) {
@@ -374,6 +370,16 @@ std::vector<std::string> overrides_at(const CalibrationSpec& s, std::size_t stan
     for (const auto& k : s.parameters[p].tied) sets.push_back(k + "=" + num17(theta[p]));
   }
   return sets;
+}
+
+namespace {
+
+/// Parameter values scaled to [0, 1] over their bounds (what the optimiser and the quadratic
+/// fit work in).
+std::vector<double> to_unit(const CalibrationSpec& s, const std::vector<double>& theta) {
+  std::vector<double> u(theta.size());
+  for (std::size_t p = 0; p < theta.size(); ++p) u[p] = (theta[p] - s.parameters[p].lo) / (s.parameters[p].hi - s.parameters[p].lo);
+  return u;
 }
 
 struct Evaluation {
@@ -851,11 +857,9 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
     o.set_maxeval(spec.budget);
     o.set_initial_step(std::vector<double>(n, 0.2));
     o.set_xtol_abs(1e-3);
-    std::vector<double> u(n);
-    for (std::size_t p = 0; p < n; ++p) {
-      const auto& cp = spec.parameters[p];
-      u[p] = (cp.start - cp.lo) / (cp.hi - cp.lo);
-    }
+    std::vector<double> start(n);
+    for (std::size_t p = 0; p < n; ++p) start[p] = spec.parameters[p].start;
+    std::vector<double> u = to_unit(spec, start);
     // a coarse grid first (its runs in parallel): the optimiser starts from its best point, so a
     // start on a plateau (a rolling friction above the sliding one, which the incline cannot see)
     // does not hold it there
@@ -865,11 +869,7 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
       std::optional<std::size_t> b;
       for (std::size_t k : idx)
         if (!cal.evals[k].failed && (!b || cal.evals[k].objective < cal.evals[*b].objective)) b = k;
-      if (b)
-        for (std::size_t p = 0; p < n; ++p) {
-          const auto& cp = spec.parameters[p];
-          u[p] = (cal.evals[*b].theta[p] - cp.lo) / (cp.hi - cp.lo);
-        }
+      if (b) u = to_unit(spec, cal.evals[*b].theta);
     }
     double f = 0;
     try {
@@ -961,39 +961,22 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
   {
     std::vector<std::vector<double>> pts;
     std::vector<double> fs;
-    std::vector<double> centre(n);
-    for (std::size_t p = 0; p < n; ++p) {
-      const auto& cp = spec.parameters[p];
-      centre[p] = (bestE.theta[p] - cp.lo) / (cp.hi - cp.lo);
-    }
     for (const auto& e : cal.evals) {
       if (e.failed) continue;
-      std::vector<double> u(n);
-      for (std::size_t p = 0; p < n; ++p) {
-        const auto& cp = spec.parameters[p];
-        u[p] = (e.theta[p] - cp.lo) / (cp.hi - cp.lo);
-      }
-      pts.push_back(u);
+      pts.push_back(to_unit(spec, e.theta));
       fs.push_back(e.objective);
     }
+    const std::vector<double> centre = to_unit(spec, bestE.theta);
     const std::size_t ncoef = 1 + n + n * (n + 1) / 2;
+    // (a chaotic stand, a pour that jams now and then, scatters the objective about the fit by
+    // more than the targets' uncertainties say; the fit then draws its region for that scatter)
     prof = fit_quadratic_profile(pts, fs, centre, delta, 3 * ncoef);
-    // a chaotic stand (a pour that jams now and then) scatters the objective around any smooth
-    // model by more than the targets' uncertainties say: differences below twice the fit's rms
-    // residual are noise too, and the region widens with it (half-widths go as sqrt(noise))
-    if (prof.ok && 2 * prof.rms_residual > delta) {
-      const double wider = std::sqrt(2 * prof.rms_residual / delta);
-      for (auto& h : prof.half_width) h *= wider;
-      prof.noise = 2 * prof.rms_residual;
-    } else {
-      prof.noise = delta;
-    }
     for (std::size_t p = 0; p < n; ++p) {
       const auto& cp = spec.parameters[p];
       if (prof.ok) {
         const double h = prof.half_width[p] * (cp.hi - cp.lo);
         if (h > ranges[p][2]) ranges[p] = {std::max(cp.lo, bestE.theta[p] - h), std::min(cp.hi, bestE.theta[p] + h), h};
-      } else if (prof.note.rfind("the fitted quadratic has no minimum", 0) == 0) {
+      } else if (prof.no_minimum) {
         ranges[p] = {cp.lo, cp.hi, 0.5 * (cp.hi - cp.lo)};
       }
     }

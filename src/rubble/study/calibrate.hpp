@@ -90,6 +90,11 @@ struct CalibrateOptions {
   const std::atomic<bool>* stop = nullptr;
 };
 
+/// A stand's overrides, then every parameter set in it (and its tied keys) at `theta`: what one
+/// run of an evaluation sets, what calibrated.yaml is made from, and what `rubble check` sets
+/// up at the start values.
+std::vector<std::string> overrides_at(const CalibrationSpec& s, std::size_t stand, const std::vector<double>& theta);
+
 /// Runs (or resumes) the calibration; writes calibration.json, evaluations.csv, calibrated.yaml
 /// and the plot. 0 on success, 1 if a run failed, 130 when stopped.
 int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt);

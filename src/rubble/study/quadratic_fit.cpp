@@ -88,6 +88,7 @@ QuadraticProfile fit_quadratic_profile(const std::vector<std::vector<double>>& p
     ss += (v - f[k]) * (v - f[k]);
   }
   q.rms_residual = std::sqrt(ss / static_cast<double>(order.size()));
+  q.noise = std::max(delta, 2 * q.rms_residual);
   // Hessian: d_p^2 carries H_pp / 2, d_p d_r (p < r) carries H_pr
   q.hessian.assign(n, std::vector<double>(n, 0.0));
   std::size_t idx = 1 + n;
@@ -104,6 +105,7 @@ QuadraticProfile fit_quadratic_profile(const std::vector<std::vector<double>>& p
       for (std::size_t k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
       if (i == j) {
         if (!(s > 0)) {
+          q.no_minimum = true;
           q.note = "the fitted quadratic has no minimum (a flat or curved-down direction: a parameter combination "
                    "the targets do not determine)";
           return q;
@@ -129,8 +131,8 @@ QuadraticProfile fit_quadratic_profile(const std::vector<std::vector<double>>& p
     for (std::size_t r = 0; r < n; ++r) q.minimum[p] -= Hinv[p][r] * coef[1 + r];
   q.correlation.assign(n, std::vector<double>(n, 0.0));
   for (std::size_t p = 0; p < n; ++p) {
-    q.half_width.push_back(std::sqrt(2 * delta * Hinv[p][p]));
-    q.fixed_half_width.push_back(std::sqrt(2 * delta / q.hessian[p][p]));
+    q.half_width.push_back(std::sqrt(2 * q.noise * Hinv[p][p]));
+    q.fixed_half_width.push_back(std::sqrt(2 * q.noise / q.hessian[p][p]));
     for (std::size_t r = 0; r < n; ++r) q.correlation[p][r] = Hinv[p][r] / std::sqrt(Hinv[p][p] * Hinv[r][r]);
   }
   q.ok = true;
