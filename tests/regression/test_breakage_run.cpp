@@ -126,6 +126,45 @@ TEST(BreakageRun, NoKineticEnergyIsCreated) {
   EXPECT_GT(ts.num(ts.rows.size() - 1, "breakage_events"), 5);
 }
 
+TEST(BreakageRun, EnergyBalancesThroughBreakageAndItsResidualHalvesWithTheStep) {
+  // No gravity, no drive: at every row the initial kinetic energy K0 equals the kinetic energy
+  // plus the energy in the contact springs (elastic_J: normal and tangential, young fragments'
+  // contacts with their factors) plus what the contacts dissipated (dissipated_J: dashpots,
+  // Coulomb slip, the sibling law's dashpot less the work of its rising spring) plus what the
+  // replacements took (replaced_J: the mothers' energy, their contacts' springs included,
+  // less the fragments' with their overlaps). What is left is the time discretisation of the
+  // dashpots' power (evaluated at the half-step velocity: first order in dt), so it must
+  // halve with the step: measured 4.2 % at 1e-5 s and 2.1 % at 5e-6 s over the first 2 ms
+  // (12 breakages, 773 particles). Bounds: 6 % and 3 %, and a ratio of 1.6-2.5 (first order).
+  // Before the audit counted the sibling law (a defect), the residual was 8.7 K0.
+  TempDir dir;
+  auto residual = [&](const std::string& out, const char* step, double& replaced) {
+    const Result r = impact(dir, out, {"--set", "time.end=0.002", "--set", std::string("time.step=") + step});
+    EXPECT_EQ(r.code, 0) << r.output;
+    const Csv ts = read_csv(dir.file(out + "/timeseries.csv"));
+    const double k0 = ts.num(0, "kinetic_J");
+    double worst = 0;
+    for (std::size_t k = 0; k < ts.rows.size(); ++k) {
+      const double sum = ts.num(k, "kinetic_J") + ts.num(k, "elastic_J") + ts.num(k, "dissipated_J") +
+                         ts.num(k, "replaced_J");
+      worst = std::max(worst, std::fabs(sum - k0) / k0);
+    }
+    EXPECT_GE(ts.num(ts.rows.size() - 1, "breakage_events"), 10);
+    replaced = ts.num(ts.rows.size() - 1, "replaced_J") / k0;
+    return worst;
+  };
+  double rep1 = 0, rep2 = 0;
+  const double r1 = residual("dt1", "1e-5 s", rep1), r2 = residual("dt2", "5e-6 s", rep2);
+  std::printf("[measured] energy residual %.4f of K0 at 1e-5 s, %.4f at 5e-6 s (ratio %.2f); replacements took %.4f "
+              "and %.4f of K0\n", r1, r2, r1 / r2, rep1, rep2);
+  EXPECT_LT(r1, 0.06);
+  EXPECT_LT(r2, 0.03);
+  EXPECT_GT(r1 / r2, 1.6);
+  EXPECT_LT(r1 / r2, 2.5);
+  // the mothers broke under load: their contact springs' energy leaves with them (> 0)
+  EXPECT_GT(rep1, 0.0);
+}
+
 TEST(BreakageRun, BreakageProbabilityFollowsTheFractureEnergyDistribution) {
   // 400 sandstone rocks of 40 mm hit a steel plate at speed v: a rock breaks in that first
   // impact when e = v^2/2 reaches its fracture energy, drawn from eqs 1-3, so the broken

@@ -11,6 +11,7 @@
 #include "rubble/contact/contact_geometry.hpp"
 #include "rubble/contact/hertz_mindlin.hpp"
 #include "rubble/contact/pair_params.hpp"
+#include "rubble/contact/sibling.hpp"
 #include "rubble/core/random.hpp"
 #include "test_support.hpp"
 
@@ -33,18 +34,10 @@ ContactGeometry pair_geometry(const Body& i, const Body& j) {
   return g;
 }
 
-/// Geometry of sphere i against the plane z = 0 (normal +z), as the simulation builds it.
+/// Geometry of sphere i against the fixed plane z = 0 (normal +z), as the simulation builds it.
 ContactGeometry wall_geometry(const Body& i) {
   ContactGeometry g;
-  const double d = i.x.z;
-  g.n = {0, 0, -1};
-  g.overlap = i.r - d;
-  g.r_eff = i.r;
-  g.m_eff = i.m;
-  g.r_i = i.r;
-  g.arm_i = d;
-  g.v_rel = i.v + cross(i.w, d * g.n);
-  g.w_rel = g.w_i = i.w;
+  sphere_wall_geometry({0, 0, -1}, i.x.z, i.v, i.w, i.r, i.m, false, {}, {}, g);
   return g;
 }
 
@@ -105,6 +98,72 @@ TEST(ContactLaw, NormalForceIsHertzWithTsujiDamping) {
   i.v = {-30.0, 0, 0};
   Vec3 shear;
   EXPECT_LT(hertz_mindlin<RollingModel::None>(p, pair_geometry(i, j), kDt, shear, nullptr).normal_force, 0.0);
+}
+
+TEST(ContactLaw, LimitDampingKeepsTheNormalForceRepulsive) {
+  // the geometry of NormalForceIsHertzWithTsujiDamping: at vn = -30 m/s (separating fast at
+  // a small overlap) the unclipped force is attractive; with limit_damping it is exactly 0,
+  // and so is the Coulomb limit of the tangential force. While approaching, or separating
+  // slowly enough that the force stays repulsive, the two agree bit for bit.
+  PairParams p = make_pair_params(kE, kNu, kE, kNu, 0.5, 0.3, 0.0);
+  PairParams lim = p;
+  lim.limit_damping = true;
+  Body i{{0, 0, 0}, {}, {}, 2e-3, 1e-4}, j{{0, 0, 0}, {}, {}, 3e-3, 2e-4};
+  j.x = {i.r + j.r - 5e-6, 0, 0};
+  for (double vn : {0.3, -0.3}) {
+    i.v = {vn, 0.1, 0};
+    Vec3 s1, s2;
+    const auto a = hertz_mindlin<RollingModel::None>(p, pair_geometry(i, j), kDt, s1, nullptr);
+    const auto b = hertz_mindlin<RollingModel::None>(lim, pair_geometry(i, j), kDt, s2, nullptr);
+    ASSERT_GT(a.normal_force, 0.0);
+    EXPECT_EQ(a.normal_force, b.normal_force) << vn;
+    EXPECT_EQ(norm(a.force_i - b.force_i), 0.0) << vn;
+  }
+  i.v = {-30.0, 0.1, 0};
+  Vec3 s1, s2;
+  const auto a = hertz_mindlin<RollingModel::None>(p, pair_geometry(i, j), kDt, s1, nullptr);
+  const auto b = hertz_mindlin<RollingModel::None>(lim, pair_geometry(i, j), kDt, s2, nullptr);
+  EXPECT_LT(a.normal_force, 0.0);
+  EXPECT_EQ(b.normal_force, 0.0);
+  EXPECT_EQ(norm(b.force_i), 0.0);
+  // the dashpot then dissipates what cancels the spring: -Fn_el v_n (positive: v_n < 0)
+  const double fn_el = 4.0 / 3.0 * test::hertz_e_star(kE, kNu, kE, kNu) * std::sqrt(1.2e-3) * std::pow(5e-6, 1.5);
+  EXPECT_LT(test::rel_err(b.dissipation, fn_el * 30.0), 1e-12);
+}
+
+TEST(ContactLaw, SiblingLawDissipatesItsDashpotLessTheWorkOfTheGrowingSpring) {
+  // SiblingLaw: spring scale s, critically damped normal motion eta = min(2 sqrt(Sn m*),
+  // m*/(2 dt)), no tangential force. Its dissipated power is eta v_n^2 less s' U_n, U_n the
+  // energy of the unscaled spring (8/15 E* sqrt(R*) delta^{5/2}): the rising spring stores
+  // energy no body paid for. Round-off tolerance.
+  const PairParams p = make_pair_params(kE, kNu, kE, kNu, 0.5, 0.3, 0.0);
+  Body i{{0, 0, 0}, {0.2, 0.3, 0}, {0, 0, 50}, 2e-3, 1e-4}, j{{0, 0, 0}, {}, {}, 3e-3, 2e-4};
+  const double delta = 5e-6, s = 0.25, rate = 2.0;
+  j.x = {i.r + j.r - delta, 0, 0};
+  const ContactGeometry g = pair_geometry(i, j);
+  const double e_star = test::hertz_e_star(kE, kNu, kE, kNu);
+  const double sn = 2 * e_star * std::sqrt(g.r_eff * delta);
+  const double un = 8.0 / 15.0 * e_star * std::sqrt(g.r_eff) * std::pow(delta, 2.5);
+  for (double dt : {1e-9, 1e-3}) { // the critical value, then the cap m*/(2 dt)
+    const double eta = std::min(2 * std::sqrt(sn * g.m_eff), 0.5 * g.m_eff / dt);
+    const auto f = sibling_contact(p, g, s, dt, rate);
+    const double vn = 0.2;
+    EXPECT_LT(test::rel_err(f.normal_force, s * (2.0 / 3.0) * sn * delta + eta * vn), 1e-12) << dt;
+    EXPECT_LT(std::fabs(f.dissipation - (eta * vn * vn - rate * un)), 1e-12 * eta * vn * vn) << dt;
+    EXPECT_LT(test::rel_err(f.energy_n, s * un), 1e-12);
+    EXPECT_EQ(norm(f.torque_i), 0.0); // no tangential or rolling force
+    EXPECT_EQ(f.energy_approach, 0.0);
+  }
+  // the global damping of young fragments: every force and torque and the dissipation scale by
+  // s; the rising factor takes s' (U_n + U_t)
+  Vec3 shear{0, 1e-7, 0};
+  ContactForces c = hertz_mindlin<RollingModel::None>(p, g, kDt, shear, nullptr);
+  const ContactForces full = c;
+  scale_contact(c, s, rate);
+  EXPECT_LT(rel_vec(c.force_i, s * full.force_i, norm(full.force_i)), 1e-15);
+  EXPECT_LT(rel_vec(c.torque_i, s * full.torque_i, norm(full.torque_i)), 1e-15);
+  EXPECT_LT(std::fabs(c.dissipation - (s * full.dissipation - rate * (full.energy_n + full.energy_t))),
+            1e-12 * std::fabs(full.dissipation));
 }
 
 TEST(ContactLaw, ElasticEnergyIsThePotentialOfTheHertzForce) {

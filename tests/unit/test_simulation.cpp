@@ -229,6 +229,37 @@ TEST(Simulation, SetupForcesIncludeCrossChunkPairs) {
   }
 }
 
+// The set-up evaluates the initial forces without taking a step: the contact springs are
+// read but neither grown nor written. Two spheres overlap while sliding past each other fast
+// enough that the tangential dashpot alone exceeds Coulomb's limit; a step would reset the
+// spring to xi = -(Ft + eta_t v_t)/S_t != 0 (the Coulomb reset), the set-up must leave it 0.
+// The force is that of a zero-length step: |Ft| = mu |Fn| (sliding), along -v_t.
+TEST(Simulation, SetupEvaluatesWithoutWritingTheSprings) {
+  const double mu = 0.1;
+  const MaterialTable t = test::one_material("rock", 1e8, 0.3, 2500.0, 0.5, mu, 0.0);
+  SimConfig cfg;
+  cfg.dt = 1e-6;
+  cfg.gravity = {0, 0, 0};
+  Simulation s(t, cfg);
+  ParticleInit p;
+  p.radius = 1e-3;
+  p.velocity = {0, 5, 0};
+  s.add_particle(p, "rock");
+  p.position = {1.99e-3, 0, 0};
+  p.velocity = {0, -5, 0};
+  s.add_particle(p, "rock");
+  s.setup();
+  ASSERT_EQ(s.neighbors().num_pairs(), 1u);
+  EXPECT_EQ(norm(s.neighbors().shear()[0]), 0.0);
+  const Vec3 f = s.particles().f()[0];
+  const double fn = -f.x, ft = std::fabs(f.y);
+  EXPECT_GT(fn, 0.0);
+  EXPECT_LT(test::rel_err(ft, mu * fn), 1e-12); // sliding at the Coulomb limit
+  EXPECT_LT(f.y, 0.0);                          // against i's motion (+y)
+  s.step();                                     // a step writes the spring
+  EXPECT_GT(norm(s.neighbors().shear()[0]), 0.0);
+}
+
 } // namespace
 } // namespace rubble
 

@@ -103,6 +103,7 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
     }
   }
   // replacement, all events of the step together (one list rebuild for all of them)
+  if (!breaking.empty()) sim.begin_replacement();
   for (std::size_t q = 0; q < breaking.size(); ++q) {
     const Index i = breaking[q];
     const MaterialId mat = ps.material()[i];

@@ -3,6 +3,9 @@
 /// What detection hands to a contact law: the geometry and kinematics of one contact.
 /// The same struct serves particle-particle and particle-wall contacts; for a wall the
 /// "j" side is the wall (infinite mass and radius, its velocity already in v_rel).
+#include <algorithm>
+#include <cmath>
+
 #include "rubble/core/vec3.hpp"
 
 namespace rubble {
@@ -72,6 +75,27 @@ RUBBLE_HD bool sphere_sphere_geometry(Vec3 xi, Vec3 xj, Vec3 vi, Vec3 vj, Vec3 w
   g.w_i = wi;
   g.w_j = wj;
   return true;
+}
+
+/// Builds the geometry of a sphere's contact with a wall surface. `n` is the unit normal from
+/// the centre toward the surface, `gap` the centre's distance to the contact point (<= 0 for
+/// a centre pushed behind a plane: its arm is then zero); for a moving wall `v_wall` is the
+/// wall's velocity at the contact point and `w_wall` its spin.
+RUBBLE_HD void sphere_wall_geometry(Vec3 n, double gap, Vec3 v, Vec3 w, double r, double m, bool wall_moves,
+                                    Vec3 v_wall, Vec3 w_wall, ContactGeometry& g) {
+  g.n = n;
+  g.overlap = r - gap;
+  g.r_eff = r;
+  g.m_eff = m;
+  g.r_i = r;
+  g.arm_i = std::max(gap, 0.0);
+  g.v_rel = v + cross(w, g.arm_i * g.n);
+  g.w_rel = g.w_i = w;
+  if (wall_moves) {
+    g.v_rel -= v_wall;
+    g.w_j = w_wall;
+    g.w_rel -= w_wall;
+  }
 }
 
 } // namespace rubble

@@ -23,7 +23,25 @@ struct PairParams {
   // receiving material's shear-energy fraction C_t. Zero when no model needs it.
   double share_n_i = 0, share_t_i = 0; ///< to body i: share_i, share_i C_t,i
   double share_n_j = 0, share_t_j = 0; ///< to body j: share_j, share_j C_t,j
+  /// The normal force may not turn attractive: the dashpot's pull at the end of a collision is
+  /// cut at zero (LAMMPS `limit_damping`, LIGGGHTS `limitForce`). Off by default: with it a
+  /// normal impact's restitution is no longer exactly e.
+  bool limit_damping = false;
 };
+
+/// Compliance of a material in the Hertz contact, (1 - nu^2)/E [1/Pa].
+RUBBLE_HD double hertz_compliance(double E, double nu) { return (1.0 - nu * nu) / E; }
+
+/// E* = [ (1-nu_1^2)/E_1 + (1-nu_2^2)/E_2 ]^-1 [Pa], Hertz's effective modulus of a pair.
+RUBBLE_HD double effective_modulus(double E1, double nu1, double E2, double nu2) {
+  return 1.0 / (hertz_compliance(E1, nu1) + hertz_compliance(E2, nu2));
+}
+
+/// G* = [ 2(2-nu_1)(1+nu_1)/E_1 + 2(2-nu_2)(1+nu_2)/E_2 ]^-1 [Pa], Mindlin's effective shear
+/// modulus of a pair.
+RUBBLE_HD double effective_shear_modulus(double E1, double nu1, double E2, double nu2) {
+  return 1.0 / (2.0 * (2.0 - nu1) * (1.0 + nu1) / E1 + 2.0 * (2.0 - nu2) * (1.0 + nu2) / E2);
+}
 
 /// EDEM / Tsuji damping ratio from the restitution coefficient:
 /// beta = ln e / sqrt(ln^2 e + pi^2). With Hertz stiffness and the 2 sqrt(5/6) factor of
@@ -39,8 +57,8 @@ RUBBLE_HD double damping_beta(double e) {
 RUBBLE_HD PairParams make_pair_params(double E1, double nu1, double E2, double nu2, double e,
                                       double mu_s, double mu_r) {
   PairParams p;
-  p.e_eff = 1.0 / ((1.0 - nu1 * nu1) / E1 + (1.0 - nu2 * nu2) / E2);
-  p.g_eff = 1.0 / (2.0 * (2.0 - nu1) * (1.0 + nu1) / E1 + 2.0 * (2.0 - nu2) * (1.0 + nu2) / E2);
+  p.e_eff = effective_modulus(E1, nu1, E2, nu2);
+  p.g_eff = effective_shear_modulus(E1, nu1, E2, nu2);
   p.beta = damping_beta(e);
   p.mu_s = mu_s;
   p.mu_r = mu_r;

@@ -105,12 +105,14 @@ public:
   const Index* begin() const { return begin_.data(); }
   const Index* partner() const { return partner_.data(); }
   Vec3* shear() { return shear_.data(); }
+  const Vec3* shear() const { return shear_.data(); }
   Vec3* rolling() { return roll_.empty() ? nullptr : roll_.data(); }
   [[nodiscard]] std::size_t num_pairs() const { return partner_.size(); }
   // CSR wall list
   const Index* wall_begin() const { return wbegin_.data(); }
   const Index* wall_element() const { return welem_.data(); }
   Vec3* wall_shear() { return wshear_.data(); }
+  const Vec3* wall_shear() const { return wshear_.data(); }
   Vec3* wall_rolling() { return wroll_.empty() ? nullptr : wroll_.data(); }
   [[nodiscard]] std::size_t num_wall_pairs() const { return welem_.size(); }
   // chunks and cross slots
@@ -120,9 +122,13 @@ public:
   const Index* gather_begin() const { return gather_begin_.data(); }
   const Index* gather_slot() const { return gather_slot_.data(); }
   Vec3* cross_force() { return cross_f_.data(); }
+  const Vec3* cross_force() const { return cross_f_.data(); }
   Vec3* cross_torque() { return cross_t_.data(); }
+  const Vec3* cross_torque() const { return cross_t_.data(); }
   double* cross_energy() { return cross_e_.data(); }
+  const double* cross_energy() const { return cross_e_.data(); }
   double* cross_rolling() { return cross_r_.data(); }
+  const double* cross_rolling() const { return cross_r_.data(); }
 
   /// Positions at the last build (for the skin criterion).
   const Vec3* reference_positions() const { return x0_.data(); }

@@ -304,6 +304,7 @@ void Simulation::save_parts(BinaryWriter& w) const {
     w.put(p.at_build.d);
   }
   w.put(contact_work_);
+  w.put(replaced_work_);
   w.put<std::uint8_t>(wear_on_ ? 1 : 0);
   if (wear_on_) {
     w.put<std::uint64_t>(wear_.size());
@@ -334,6 +335,7 @@ void Simulation::load_parts(BinaryReader& r) {
   // the rebuild criterion reads
   move_parts(time_);
   contact_work_ = r.get<double>();
+  replaced_work_ = r.get<double>();
   const bool wear = r.get<std::uint8_t>() != 0;
   if (wear != wear_on_) r.fail("wear output differs from the scenario's");
   if (wear) {

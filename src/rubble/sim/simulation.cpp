@@ -32,6 +32,27 @@ template <class T, class F> T fixed_order_sum(std::size_t n, F term) {
   return s;
 }
 
+/// The cross-chunk slots of one particle added in slot order (forces.cpp writes them): the one
+/// gather that the set-up and the step's second half kick share.
+struct CrossGather {
+  const Index *gb, *gs;
+  const Vec3 *cf, *ct;
+  const double *ce, *cr;
+  bool energy, roll;
+  CrossGather(const NeighborList& nl, bool with_energy, bool with_roll)
+      : gb(nl.gather_begin()), gs(nl.gather_slot()), cf(nl.cross_force()), ct(nl.cross_torque()),
+        ce(nl.cross_energy()), cr(nl.cross_rolling()), energy(with_energy), roll(with_roll) {}
+  /// Adds i's slots to its force f, torque t, strain energy se[i] and rolling magnitude tr.
+  void operator()(std::size_t i, Vec3& f, Vec3& t, double* se, double& tr) const {
+    for (Index s = gb[i]; s < gb[i + 1]; ++s) {
+      f += cf[gs[s]];
+      t += ct[gs[s]];
+      if (energy) se[i] += ce[gs[s]];
+      if (roll) tr += cr[gs[s]];
+    }
+  }
+};
+
 /// Interleaves the low 21 bits of v with two zero bits between each (Morton encoding).
 std::uint64_t spread3(std::uint64_t v) {
   v &= 0x1fffff;
@@ -176,10 +197,11 @@ void Simulation::rebuild_pair_table() {
       pair_table_[a * nmat_ + b] = make_pair_params(ma.youngs_modulus, ma.poisson_ratio, mb.youngs_modulus,
                                                    mb.poisson_ratio, c.restitution, c.sliding_friction,
                                                    c.rolling_friction);
+      pair_table_[a * nmat_ + b].limit_damping = cfg_.limit_damping;
       if (!shear_fraction_.empty()) {
         PairParams& pp = pair_table_[a * nmat_ + b];
-        const double ca = (1 - ma.poisson_ratio * ma.poisson_ratio) / ma.youngs_modulus;
-        const double cb = (1 - mb.poisson_ratio * mb.poisson_ratio) / mb.youngs_modulus;
+        const double ca = hertz_compliance(ma.youngs_modulus, ma.poisson_ratio);
+        const double cb = hertz_compliance(mb.youngs_modulus, mb.poisson_ratio);
         pp.share_n_i = ca / (ca + cb);
         pp.share_n_j = cb / (ca + cb);
         pp.share_t_i = pp.share_n_i * shear_fraction_[a];
@@ -234,37 +256,22 @@ void Simulation::setup() {
   to_last_build_.clear();
   move_parts(time_);
   rebuild_lists();
-  // the initial evaluation is not a step: it leaves the contact springs at zero (a step of
-  // zero length), so after n steps a spring holds n dt of tangential motion (LAMMPS's setup
+  // the initial evaluation is not a step: it reads the contact springs but neither grows nor
+  // writes them, so after n steps a spring holds n dt of tangential motion (LAMMPS's setup
   // does the same: no history update)
-  const double dt = cfg_.dt;
-  cfg_.dt = 0;
-  compute_forces();
-  cfg_.dt = dt;
-  gather_cross_chunk();
-  finish_parts_step(false);
-  ready_ = true;
-}
-
-void Simulation::gather_cross_chunk() {
-  // step() does the same sum fused with its second half kick
-  const std::size_t n = ps_.size();
+  compute_forces(false);
+  const CrossGather gather(nl_, !shear_fraction_.empty(), rolling_is_implicit(cfg_.rolling));
   Vec3* f = ps_.f();
   Vec3* t = ps_.t();
-  const Index* gb = nl_.gather_begin();
-  const Index* gs = nl_.gather_slot();
-  const Vec3* cf = nl_.cross_force();
-  const Vec3* ct = nl_.cross_torque();
-  const double* ce = nl_.cross_energy();
   double* se = strain_.data();
-  const bool energy = !shear_fraction_.empty();
+  const std::size_t n = ps_.size();
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i)
-    for (Index s = gb[i]; s < gb[i + 1]; ++s) {
-      f[i] += cf[gs[s]];
-      t[i] += ct[gs[s]];
-      if (energy) se[i] += ce[gs[s]];
-    }
+  for (std::size_t i = 0; i < n; ++i) {
+    double tr = 0;
+    gather(i, f[i], t[i], se, tr);
+  }
+  finish_parts_step(false);
+  ready_ = true;
 }
 
 void Simulation::apply_permutation(std::span<const Index> perm) {
@@ -321,258 +328,6 @@ void Simulation::rebuild_lists() {
   structure_changed_ = false;
 }
 
-template <RollingModel RM, bool Energy> void Simulation::compute_forces_impl() {
-  const std::size_t n = ps_.size();
-  const std::size_t ch = nl_.chunk_size();
-  const std::size_t nc = nl_.num_chunks();
-  const Vec3* x = ps_.x();
-  const Vec3* v = ps_.v();
-  const Vec3* w = ps_.w();
-  Vec3* f = ps_.f();
-  Vec3* t = ps_.t();
-  const double* r = ps_.radius();
-  const double* m = ps_.mass();
-  const MaterialId* mat = ps_.material();
-  const Index* beg = nl_.begin();
-  const Index* partner = nl_.partner();
-  Vec3* shear = nl_.shear();
-  Vec3* roll = nl_.rolling();
-  const Index* wbeg = nl_.wall_begin();
-  const Index* welem = nl_.wall_element();
-  Vec3* wshear = nl_.wall_shear();
-  Vec3* wroll = nl_.wall_rolling();
-  Vec3* cf = nl_.cross_force();
-  Vec3* ct = nl_.cross_torque();
-  const Index* slot0 = nl_.chunk_slot_begin();
-  const PairParams* table = pair_table_.data();
-  const std::size_t nm = nmat_;
-  const WallElement* wall = walls_.data();
-  const double dt = cfg_.dt;
-  if constexpr (Energy) strain_.resize(n);
-  double* se = strain_.data();
-  double* ce = nl_.cross_energy();
-  constexpr bool kImplicitRoll = Rolling<RM>::implicit;
-  if constexpr (kImplicitRoll) roll_mag_.resize(n);
-  double* rm = roll_mag_.data();
-  double* cr = nl_.cross_rolling();
-  const bool fd = fragment_damping_.on; // with or without strain-energy accounting
-  const double* fam = fd ? ps_.state(fragment_damping_.family) : nullptr;
-  const double* born = fd ? ps_.state(fragment_damping_.birth) : nullptr;
-  const double fd_time = fragment_damping_.time, fd_local = fragment_damping_.local, now = time_;
-  const bool fd_global = fd && fragment_damping_.global > 0;
-  const double fd_gs = fragment_damping_.global;
-  // global damping strength: a contact of a young fragment (not with a sibling) transmits
-  // 1 - strength x (1 - age / time) of its force and torques, on both bodies
-  auto young_scale = [&](ContactForces& c, double age) {
-    if (!(age < fd_time)) return;
-    const double s = 1.0 - fd_gs * (1.0 - age / fd_time);
-    c.force_i = s * c.force_i;
-    c.torque_i = s * c.torque_i;
-    c.torque_j = s * c.torque_j;
-    c.roll_i *= s;
-    c.roll_j *= s;
-    c.normal_force *= s;
-  };
-  const Index* vb = vtx_begin_.data();
-  const Index* vi = vtx_items_.data();
-  // machine parts: poses, and per-chunk force/torque sums (added in chunk order afterwards)
-  const std::size_t np = parts_.size();
-  part_pose_.resize(np);
-  part_moving_.resize(np);
-  for (std::size_t p = 0; p < np; ++p) {
-    part_pose_[p] = parts_[p].pose;
-    part_moving_[p] = parts_[p].moving ? 1 : 0;
-  }
-  const RigidState* pose = part_pose_.data();
-  const unsigned char* pmov = part_moving_.data();
-  part_acc_.assign(2 * nc * np, Vec3{});
-  const bool audit = audit_on_;
-  if (audit) audit_chunk_.assign(nc, 0.0);
-  double* aud = audit_chunk_.data();
-  // energy a contact dissipates in this step: the law's dashpots and Coulomb sliding, and the
-  // work the rolling torques take from the two bodies, -(tau_i . w_i + tau_j . w_j) (the
-  // tangential force's torques are part of v_rel). On a wall the reaction -tau_i goes to the
-  // part, whose drive work counts it, so the rolling loss there is -tau_i . (w_i - w_part).
-  auto absorbed = [dt](const ContactForces& cf, const ContactGeometry& g) {
-    const Vec3 nxft = cross(g.n, cf.force_i + cf.normal_force * g.n);
-    const Vec3 roll_i = cf.torque_i - g.arm_i * nxft;
-    const double p_roll = is_wall_contact(g) ? dot(roll_i, g.w_rel)
-                                             : dot(roll_i, g.w_i) + dot(cf.torque_j - g.arm_j * nxft, g.w_j);
-    return (cf.dissipation - p_roll) * dt;
-  };
-  Vec3* pacc = part_acc_.data();
-  const bool wear = wear_on_;
-  if (wear) wear_slot_.resize(3 * nl_.num_wall_pairs());
-  double* ws = wear_slot_.data();
-  const double archard = archard_;
-
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t c = 0; c < nc; ++c) {
-    const Index a = static_cast<Index>(c * ch);
-    const Index b = static_cast<Index>(std::min(n, (c + 1) * ch));
-    for (Index i = a; i < b; ++i) f[i] = t[i] = Vec3{};
-    if constexpr (Energy)
-      for (Index i = a; i < b; ++i) se[i] = 0;
-    if constexpr (kImplicitRoll)
-      for (Index i = a; i < b; ++i) rm[i] = 0;
-    Index slot = slot0[c];
-    for (Index i = a; i < b; ++i) {
-      Vec3 fi{}, ti{};
-      double ei = 0, roll_i = 0;
-      const PairParams* row = table + mat[i] * nm;
-      const Vec3 xi = x[i];
-      const double ri = r[i];
-      for (Index k = beg[i]; k < beg[i + 1]; ++k) {
-        const Index j = partner[k];
-        const bool cross = j < a || j >= b;
-        ContactGeometry g;
-        // the overlap test first, on positions and radii alone: velocities, mass and
-        // material of j are loaded only for a contact (about half of the listed pairs)
-        if (!spheres_overlap(xi, x[j], ri, r[j]) ||
-            !sphere_sphere_geometry(xi, x[j], v[i], v[j], w[i], w[j], ri, r[j], m[i], m[j], g)) {
-          // contact ended (or never began): its history restarts from zero. Written only
-          // when non-zero so that the lines of idle pairs stay clean in cache.
-          if (!(shear[k] == Vec3{})) shear[k] = Vec3{};
-          if constexpr (Rolling<RM>::has_history) roll[k] = Vec3{};
-          if (cross) {
-            cf[slot] = ct[slot] = Vec3{};
-            if constexpr (Energy) ce[slot] = 0;
-            if constexpr (kImplicitRoll) cr[slot] = 0;
-            ++slot;
-          }
-          continue;
-        }
-        const PairParams& pp = row[mat[j]];
-        ContactForces cfo;
-        double age = 0;
-        if (fd && fam[i] != 0 && fam[i] == fam[j] && (age = now - std::max(born[i], born[j])) < fd_time) {
-          shear[k] = Vec3{};
-          if constexpr (Rolling<RM>::has_history) roll[k] = Vec3{};
-          cfo = sibling_contact(pp, g, 1.0 - fd_local * (1.0 - age / fd_time), dt);
-        } else {
-          cfo = hertz_mindlin<RM>(pp, g, dt, shear[k], roll ? roll + k : nullptr);
-          if (fd_global) young_scale(cfo, now - std::max(born[i], born[j]));
-        }
-        if (audit) aud[c] += absorbed(cfo, g);
-        fi += cfo.force_i;
-        ti += cfo.torque_i;
-        if constexpr (kImplicitRoll) roll_i += cfo.roll_i;
-        double ej = 0;
-        if constexpr (Energy) {
-          const double en = cfo.energy_n + cfo.energy_approach;
-          ei += pp.share_n_i * en + pp.share_t_i * cfo.energy_t;
-          ej = pp.share_n_j * en + pp.share_t_j * cfo.energy_t;
-        }
-        if (cross) {
-          cf[slot] = -cfo.force_i;
-          ct[slot] = cfo.torque_j;
-          if constexpr (Energy) ce[slot] = ej;
-          if constexpr (kImplicitRoll) cr[slot] = cfo.roll_j;
-          ++slot;
-        } else {
-          f[j] -= cfo.force_i;
-          t[j] += cfo.torque_j;
-          if constexpr (Energy) se[j] += ej;
-          if constexpr (kImplicitRoll) rm[j] += cfo.roll_j;
-        }
-      }
-      // wall contacts (rules in sim/wall_contact.hpp): pass 1 decides which count; pass 2
-      // hands the spring of a contact that just ended to a new one on the same surface (a
-      // particle moving from one triangle to the next); pass 3 evaluates the law
-      const Index wk0 = wbeg[i], wk1 = wbeg[i + 1];
-      if (wk0 != wk1) {
-        constexpr int kMaxW = 32;
-        Vec3 hcp[kMaxW];
-        double hd[kMaxW];
-        bool hon[kMaxW];
-        WallContactFilter filter(r[i]);
-        auto classify = [&](Index k, Vec3& cp, double& d) { return filter.counts(wall, welem[k], x[i], cp, d, vb, vi); };
-        const int nh = static_cast<int>(std::min<Index>(wk1 - wk0, kMaxW));
-        for (int q = 0; q < nh; ++q) hon[q] = classify(wk0 + q, hcp[q], hd[q]);
-        for (int q = 0; q < nh; ++q) {
-          const Index kq = wk0 + q;
-          if (!hon[q] || !(wshear[kq] == Vec3{}) || wall[welem[kq]].kind != WallKind::Triangle) continue;
-          for (int s2 = 0; s2 < nh; ++s2) {
-            const Index ks = wk0 + s2;
-            if (hon[s2] || wshear[ks] == Vec3{} || wall[welem[ks]].group != wall[welem[kq]].group) continue;
-            wshear[kq] = wshear[ks];
-            wshear[ks] = Vec3{};
-            if constexpr (Rolling<RM>::has_history) {
-              wroll[kq] = wroll[ks];
-              wroll[ks] = Vec3{};
-            }
-            break;
-          }
-        }
-        for (Index k = wk0; k < wk1; ++k) {
-          const int q = static_cast<int>(k - wk0);
-          Vec3 cp;
-          double d;
-          const bool on = q < kMaxW ? (cp = hcp[q], d = hd[q], hon[q]) : classify(k, cp, d);
-          if (!on) {
-            wshear[k] = Vec3{};
-            if constexpr (Rolling<RM>::has_history) wroll[k] = Vec3{};
-            if (wear) ws[3 * k] = ws[3 * k + 1] = ws[3 * k + 2] = 0;
-            continue;
-          }
-          const WallElement& we = wall[welem[k]];
-          ContactGeometry g;
-          g.n = we.kind == WallKind::Plane ? -we.normal : (1.0 / d) * (cp - x[i]);
-          g.overlap = r[i] - d;
-          g.r_eff = r[i];
-          g.m_eff = m[i];
-          g.r_i = r[i];
-          // contact point on the wall surface; a centre pushed behind a plane keeps a zero arm
-          g.arm_i = std::max(d, 0.0);
-          g.v_rel = v[i] + cross(w[i], g.arm_i * g.n);
-          g.w_rel = g.w_i = w[i];
-          if (pmov[we.part]) {
-            const RigidState& ps = pose[we.part];
-            g.v_rel -= point_velocity(ps, cp);
-            g.w_j = ps.w;
-            g.w_rel -= ps.w;
-          }
-          const PairParams& pw = row[we.material];
-          ContactForces cfo = hertz_mindlin<RM>(pw, g, dt, wshear[k], wroll ? wroll + k : nullptr);
-          if (fd_global) young_scale(cfo, now - born[i]);
-          if (audit) aud[c] += absorbed(cfo, g);
-          fi += cfo.force_i;
-          ti += cfo.torque_i;
-          if constexpr (kImplicitRoll) roll_i += cfo.roll_i;
-          if constexpr (Energy) ei += pw.share_n_i * (cfo.energy_n + cfo.energy_approach) + pw.share_t_i * cfo.energy_t;
-          Vec3* acc = pacc + 2 * (c * np + we.part);
-          acc[0] -= cfo.force_i;
-          acc[1] -= cross(x[i], cfo.force_i) + cfo.torque_i;
-          if (wear) {
-            const double vn = dot(g.v_rel, g.n);
-            const Vec3 vt = g.v_rel - vn * g.n;
-            const Vec3 ft = cfo.force_i + cfo.normal_force * g.n;
-            ws[3 * k] = std::fabs(cfo.normal_force * vn) * dt;
-            ws[3 * k + 1] = std::fabs(dot(ft, vt)) * dt;
-            ws[3 * k + 2] = archard * std::fabs(cfo.normal_force) * norm(vt) * dt;
-          }
-        }
-      }
-      f[i] += fi;
-      t[i] += ti;
-      if constexpr (Energy) se[i] += ei;
-      if constexpr (kImplicitRoll) rm[i] += roll_i;
-    }
-  }
-}
-
-template <std::size_t... M> constexpr auto Simulation::force_loops(std::index_sequence<M...>) {
-  return std::array<std::array<ForceLoop, 2>, sizeof...(M)>{
-      {{&Simulation::compute_forces_impl<static_cast<RollingModel>(M), false>,
-        &Simulation::compute_forces_impl<static_cast<RollingModel>(M), true>}...}};
-}
-
-void Simulation::compute_forces() {
-  // one instantiation of the loop per rolling model and strain-energy setting, indexed by both
-  static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumRollingModels>{});
-  (this->*kLoops[static_cast<std::size_t>(cfg_.rolling)][shear_fraction_.empty() ? 0 : 1])();
-}
-
 void Simulation::step() {
   if (!ready_) setup();
   const std::size_t n = ps_.size();
@@ -618,19 +373,13 @@ void Simulation::step() {
   w = ps_.w();
   im = ps_.inv_mass();
   ii = ps_.inv_inertia();
-  const Index* gb = nl_.gather_begin();
-  const Index* gs = nl_.gather_slot();
-  const Vec3* cf = nl_.cross_force();
-  const Vec3* ct = nl_.cross_torque();
-  const double* ce = nl_.cross_energy();
   double* se = strain_.data();
-  const bool energy = !shear_fraction_.empty();
   // cdt_edem's rolling friction, a dry friction on each body's spin applied implicitly over the
   // whole step after the kick (Rolling<CdtEdem>); the rotational energy it takes goes to the
   // audit, summed per chunk in chunk order
   const bool roll = rolling_is_implicit(cfg_.rolling);
   const double* rm = roll_mag_.data();
-  const double* cr = nl_.cross_rolling();
+  const CrossGather gather(nl_, !shear_fraction_.empty(), roll);
   const std::size_t ch = nl_.chunk_size(), nc = nl_.num_chunks();
   const bool audit_roll = roll && audit_on_;
   if (audit_roll) roll_loss_chunk_.assign(nc, 0.0);
@@ -640,12 +389,7 @@ void Simulation::step() {
     const std::size_t i1 = std::min(nn, (c + 1) * ch);
     for (std::size_t i = c * ch; i < i1; ++i) {
       double tr = roll ? rm[i] : 0.0;
-      for (Index s = gb[i]; s < gb[i + 1]; ++s) {
-        fw[i] += cf[gs[s]];
-        tw[i] += ct[gs[s]];
-        if (energy) se[i] += ce[gs[s]];
-        if (roll) tr += cr[gs[s]];
-      }
+      gather(i, fw[i], tw[i], se, tr);
       v[i] += hdt * (im[i] * fw[i] + g);
       w[i] += (hdt * ii[i]) * tw[i];
       if (roll && tr > 0) {
@@ -668,8 +412,23 @@ void Simulation::step() {
     // particles the hook added or removed get their lists now, at a fixed point of the step,
     // so a checkpoint written between steps never holds pending changes
     if (structure_changed_) rebuild_lists();
+    if (replacing_) {
+      replaced_work_ += energy_before_replacement_ - mechanical_energy();
+      replacing_ = false;
+    }
   }
 
+}
+
+void Simulation::begin_replacement() {
+  if (!audit_on_ || replacing_ || !ready_) return;
+  replacing_ = true;
+  energy_before_replacement_ = mechanical_energy();
+}
+
+double Simulation::mechanical_energy() const {
+  const Diagnostics d = diagnostics();
+  return d.kinetic + d.gravitational + d.elastic;
 }
 
 void Simulation::run(std::size_t nsteps, const std::function<void(std::size_t)>& progress, std::size_t every) {
@@ -785,40 +544,65 @@ Diagnostics Simulation::diagnostics() const {
   });
   d.gravitational = fixed_order_sum<double>(n, [&](std::size_t i) { return -m[i] * dot(g, x[i]); });
   d.momentum = fixed_order_sum<Vec3>(n, [&](std::size_t i) { return m[i] * v[i]; });
-  // contact energies and counts, walking the lists
+  // contact energies and counts, walking the lists: each spring's energy with the factor its
+  // contact has in the force loop (young fragments), so the audit balances
   const double* r = ps_.radius();
   const MaterialId* mat = ps_.material();
   if (nl_.num_particles() != n) return d;
   const Index* beg = nl_.begin();
   const Index* partner = nl_.partner();
-  for (std::size_t i = 0; i < n; ++i) {
-    for (Index k = beg[i]; k < beg[i + 1]; ++k) {
-      const Index j = partner[k];
-      const double dist = norm(x[j] - x[i]);
-      const double ov = r[i] + r[j] - dist;
-      if (ov <= 0) continue;
-      ContactGeometry cg;
-      cg.overlap = ov;
-      cg.r_eff = r[i] * r[j] / (r[i] + r[j]);
-      d.elastic += hertz_normal_energy(pair_table_[mat[i] * nmat_ + mat[j]], cg);
-      d.contacts++;
-      d.max_overlap_ratio = std::max(d.max_overlap_ratio, ov / std::min(r[i], r[j]));
+  const Vec3* shear = nl_.shear();
+  const Vec3* wshear = nl_.wall_shear();
+  const YoungFragments young = young_fragments();
+  // St |xi|^2 / 2 with St = 8 G* sqrt(R* delta)
+  auto tangential = [](const PairParams& p, const ContactGeometry& g, Vec3 xi) {
+    return 0.5 * 8.0 * p.g_eff * std::sqrt(g.r_eff * g.overlap) * norm2(xi);
+  };
+  struct Sums {
+    double elastic = 0, max_ratio = 0;
+    std::size_t contacts = 0, wall_contacts = 0;
+  };
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t nc = (n + kChunk - 1) / kChunk;
+  std::vector<Sums> part(nc);
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < nc; ++c) {
+    Sums& s = part[c];
+    for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      for (Index k = beg[i]; k < beg[i + 1]; ++k) {
+        const Index j = partner[k];
+        ContactGeometry g;
+        if (!sphere_sphere_geometry(x[i], x[j], v[i], v[j], w[i], w[j], r[i], r[j], 1.0, 1.0, g)) continue;
+        const PairParams& pp = pair_table_[mat[i] * nmat_ + mat[j]];
+        const YoungFragments::Scale ys = young.pair(static_cast<Index>(i), j);
+        const double un = hertz_normal_energy(pp, g);
+        s.elastic += ys.kind == YoungFragments::Kind::Sibling ? ys.s * un : ys.s * (un + tangential(pp, g, shear[k]));
+        s.contacts++;
+        s.max_ratio = std::max(s.max_ratio, g.overlap / std::min(r[i], r[j]));
+      }
+      // the contacts the force loop counts: an edge or vertex of a mesh once (wall_contact.hpp)
+      WallContactFilter filter(r[i]);
+      const YoungFragments::Scale ys = young.wall(static_cast<Index>(i));
+      for (Index k = nl_.wall_begin()[i]; k < nl_.wall_begin()[i + 1]; ++k) {
+        const Index e = nl_.wall_element()[k];
+        const WallElement& we = walls_[e];
+        Vec3 cp;
+        double gap;
+        if (!filter.counts(walls_.data(), e, x[i], cp, gap, vtx_begin_.data(), vtx_items_.data())) continue;
+        ContactGeometry g;
+        sphere_wall_geometry(wall_contact_normal(we, x[i], cp, gap), gap, v[i], w[i], r[i], m[i], false, {}, {}, g);
+        const PairParams& pw = pair_table_[mat[i] * nmat_ + we.material];
+        s.elastic += ys.s * (hertz_normal_energy(pw, g) + tangential(pw, g, wshear[k]));
+        s.wall_contacts++;
+        s.max_ratio = std::max(s.max_ratio, g.overlap / r[i]);
+      }
     }
-    // the contacts the force loop counts: an edge or vertex of a mesh once (wall_contact.hpp)
-    WallContactFilter filter(r[i]);
-    for (Index k = nl_.wall_begin()[i]; k < nl_.wall_begin()[i + 1]; ++k) {
-      const Index e = nl_.wall_element()[k];
-      const WallElement& we = walls_[e];
-      Vec3 cp;
-      double dd;
-      if (!filter.counts(walls_.data(), e, x[i], cp, dd, vtx_begin_.data(), vtx_items_.data())) continue;
-      ContactGeometry cg;
-      cg.overlap = r[i] - dd;
-      cg.r_eff = r[i];
-      d.elastic += hertz_normal_energy(pair_table_[mat[i] * nmat_ + we.material], cg);
-      d.wall_contacts++;
-      d.max_overlap_ratio = std::max(d.max_overlap_ratio, cg.overlap / r[i]);
-    }
+  }
+  for (const Sums& s : part) {
+    d.elastic += s.elastic;
+    d.contacts += s.contacts;
+    d.wall_contacts += s.wall_contacts;
+    d.max_overlap_ratio = std::max(d.max_overlap_ratio, s.max_ratio);
   }
   return d;
 }

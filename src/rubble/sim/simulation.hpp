@@ -15,6 +15,7 @@
 #include "rubble/neighbor/neighbor_list.hpp"
 #include "rubble/particles/particle_store.hpp"
 #include "rubble/sim/part.hpp"
+#include "rubble/sim/young_fragments.hpp"
 
 namespace rubble {
 
@@ -42,6 +43,7 @@ struct SimConfig {
   Vec3 gravity{0, 0, -9.81};         ///< [m/s^2]
   double skin = 0;                   ///< Verlet skin [m]; 0: 0.4 x smallest radius
   RollingModel rolling = RollingModel::None;
+  bool limit_damping = false;        ///< normal force never attractive (PairParams::limit_damping)
   bool force_dt = false;             ///< accept dt above 40 % of the Rayleigh time
   double max_rayleigh_fraction = kMaxRayleighFraction;
   int sort_every = 10;               ///< spatial sort every N-th list build; 0 = never
@@ -61,7 +63,9 @@ double rayleigh_time(double radius, const Material& m);
 struct Diagnostics {
   double kinetic = 0;       ///< translational + rotational [J]
   double gravitational = 0; ///< -m g.x [J]
-  double elastic = 0;       ///< normal Hertz spring energy in all contacts [J]
+  /// energy in all contact springs, normal (Hertz) and tangential (St |xi|^2 / 2), with the
+  /// factors of young fragments' contacts (set_fragment_damping) [J]
+  double elastic = 0;
   Vec3 momentum;            ///< total linear momentum [kg m/s]
   std::size_t contacts = 0; ///< particle-particle contacts with overlap
   std::size_t wall_contacts = 0;
@@ -111,6 +115,15 @@ public:
   [[nodiscard]] bool energy_audit() const { return audit_on_; }
   /// Energy dissipated in contacts since the audit started [J].
   [[nodiscard]] double dissipated() const { return contact_work_; }
+  /// Mechanical energy (kinetic, potential, contact springs) that the step hook's particle
+  /// replacements took out of the particles since the audit started: the broken mothers'
+  /// and the fines' energy less the fragments' (with their overlaps) [J]. With it, over a run,
+  /// drive work = change of mechanical energy + dissipated() + replaced().
+  [[nodiscard]] double replaced() const { return replaced_work_; }
+  /// A step hook calls this before it adds or removes particles (once a step is enough):
+  /// with the audit on, the mechanical energy is taken then and again after the lists are
+  /// rebuilt, and replaced() gets the difference.
+  void begin_replacement();
   /// Turns on per-triangle wear: accumulated normal and shear contact energy and Archard
   /// wear volume k |F_n| |v_t| dt with `archard` = k [1/Pa] (wear coefficient / hardness).
   void enable_wear(double archard);
@@ -173,12 +186,12 @@ private:
   void rebuild_pair_table();
   void rebuild_lists();
   void spatial_sort();
-  void compute_forces();
-  void gather_cross_chunk();
-  template <RollingModel RM, bool Energy> void compute_forces_impl();
-  using ForceLoop = void (Simulation::*)();
+  /// The contact forces at the current positions (forces.cpp). `advance` false: evaluate only,
+  /// the contacts' springs neither grow nor are written (the set-up's initial forces).
+  void compute_forces(bool advance = true);
+  [[nodiscard]] YoungFragments young_fragments() const;
+  [[nodiscard]] double mechanical_energy() const;
   [[nodiscard]] NeighborConfig neighbor_config() const;
-  template <std::size_t... M> static constexpr auto force_loops(std::index_sequence<M...>);
   void apply_permutation(std::span<const Index> perm);
   // machine parts (parts.cpp)
   void move_parts(double t);               ///< poses at t, walls moved there
@@ -208,6 +221,9 @@ private:
   bool wear_on_ = false;
   bool audit_on_ = false;
   double contact_work_ = 0;
+  double replaced_work_ = 0;
+  bool replacing_ = false;               ///< begin_replacement() called this step
+  double energy_before_replacement_ = 0;
   std::vector<double> audit_chunk_;
   double archard_ = 0;
   std::vector<double> wear_slot_;        ///< per wall pair: normal, shear energy, wear volume

@@ -92,4 +92,11 @@ private:
   int nseen_ = 0;
 };
 
+/// The unit normal of a counted wall contact, from the centre x toward the surface: a plane's
+/// inward normal reversed (so a centre behind the plane still gets it), else toward the
+/// closest point cp at distance gap.
+RUBBLE_HD Vec3 wall_contact_normal(const WallElement& we, Vec3 x, Vec3 cp, double gap) {
+  return we.kind == WallKind::Plane ? -we.normal : (1.0 / gap) * (cp - x);
+}
+
 } // namespace rubble

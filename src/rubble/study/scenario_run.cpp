@@ -34,7 +34,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMagic[8] = {'R', 'U', 'B', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kFormat = 3; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts
+constexpr std::uint32_t kFormat = 4; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts; 4: the energy replacements took (timeseries, simulation)
 
 std::string fmt_eta(double s) {
   const auto v = static_cast<long>(std::max(0.0, s) + 0.5);
@@ -229,6 +229,7 @@ void ScenarioRun::record_row() {
   row.kinetic = d.kinetic;
   row.elastic = d.elastic;
   row.dissipated = sim_->dissipated();
+  row.replaced = sim_->replaced();
   for (std::size_t k = 1; k < sim_->parts().size(); ++k) row.drive += sim_->parts()[k].energy;
   row.contacts = d.contacts;
   row.wall_contacts = d.wall_contacts;
@@ -292,7 +293,7 @@ void ScenarioRun::write_frame() {
 void ScenarioRun::write_tables() const {
   std::string ts = "time_s,particles,mass_system_kg,mass_fed_kg,mass_sinks_kg,mass_lost_kg,kinetic_J,contacts,"
                    "wall_contacts,list_builds,feed_short_events,breakage_events,damage_events,fines_mass_kg,"
-                   "breakage_energy_J,elastic_J,dissipated_J,drive_work_J" +
+                   "breakage_energy_J,elastic_J,dissipated_J,drive_work_J,replaced_J" +
                    part_columns_header(*sim_) + (measure_ ? measure_->columns_header() : std::string()) + "\n";
   const std::size_t pc = rows_.empty() ? 0 : part_rows_.size() / rows_.size();
   for (std::size_t q = 0; q < rows_.size(); ++q) {
@@ -301,7 +302,7 @@ void ScenarioRun::write_tables() const {
                       csv_num(r.mass_system), csv_num(r.mass_fed), csv_num(r.mass_sinks), csv_num(r.mass_lost),
                       csv_num(r.kinetic), r.contacts, r.wall_contacts, r.builds, r.feed_short, r.breakage_events,
                       r.damage_events, csv_num(r.fines_mass), csv_num(r.breakage_energy));
-    ts += fmt::format(",{},{},{}", csv_num(r.elastic), csv_num(r.dissipated), csv_num(r.drive));
+    ts += fmt::format(",{},{},{},{}", csv_num(r.elastic), csv_num(r.dissipated), csv_num(r.drive), csv_num(r.replaced));
     for (std::size_t c = 0; c < pc; ++c) ts += "," + csv_num(part_rows_[q * pc + c]);
     const std::size_t mc = rows_.empty() ? 0 : measure_rows_.size() / rows_.size();
     for (std::size_t c = 0; c < mc; ++c) ts += "," + csv_num(measure_rows_[q * mc + c]);

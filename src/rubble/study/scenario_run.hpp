@@ -46,9 +46,10 @@ struct TimeseriesRow {
   std::uint64_t contacts = 0, wall_contacts = 0, builds = 0, feed_short = 0;
   std::uint64_t breakage_events = 0, damage_events = 0;
   double fines_mass = 0, breakage_energy = 0;
-  double elastic = 0;    ///< normal elastic energy in contacts [J]
+  double elastic = 0;    ///< energy in the contact springs, normal and tangential [J]
   double dissipated = 0; ///< dissipated in contacts since t = 0 [J] (energy audit)
   double drive = 0;      ///< work of all machine drives since t = 0 [J]
+  double replaced = 0;   ///< mechanical energy breakage's replacements took out since t = 0 [J]
 };
 
 /// What `run()` ends with (also written to summary.json).
