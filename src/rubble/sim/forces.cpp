@@ -27,11 +27,11 @@ struct Collected {
   double roll = 0;   ///< cdt_edem's rolling torque magnitude on it
 };
 
-/// Energy a contact dissipates in this step: the law's dashpots and Coulomb sliding, and the
-/// work the rolling torques take from the two bodies, -(tau_i . w_i + tau_j . w_j) (the
+/// Energy a contact dissipates in this step (the energy-audit observer): the law's dashpots
+/// and Coulomb sliding, and the work the rolling torques take from the two bodies, -(tau_i . w_i + tau_j . w_j) (the
 /// tangential force's torques are part of v_rel). On a wall the reaction -tau_i goes to the
 /// part, whose drive work counts it, so the rolling loss there is -tau_i . (w_i - w_part).
-double absorbed(const ContactForces& cf, const ContactGeometry& g, double dt) {
+RUBBLE_HD double absorbed(const ContactForces& cf, const ContactGeometry& g, double dt) {
   const Vec3 nxft = cross(g.n, cf.force_i + cf.normal_force * g.n);
   const Vec3 roll_i = cf.torque_i - g.arm_i * nxft;
   const double p_roll = is_wall_contact(g) ? dot(roll_i, g.w_rel)
@@ -39,88 +39,138 @@ double absorbed(const ContactForces& cf, const ContactGeometry& g, double dt) {
   return (cf.dissipation - p_roll) * dt;
 }
 
-/// Everything the loop reads and writes, gathered once per evaluation.
-struct ForceContext {
-  std::size_t n = 0, ch = 0, nc = 0, np = 0, nm = 0;
-  const Vec3 *x = nullptr, *v = nullptr, *w = nullptr;
-  Vec3 *f = nullptr, *t = nullptr;
-  const double *r = nullptr, *m = nullptr;
-  const MaterialId* mat = nullptr;
-  const Index *beg = nullptr, *partner = nullptr;
-  Vec3 *shear = nullptr, *roll = nullptr;
-  const Index *wbeg = nullptr, *welem = nullptr;
-  Vec3 *wshear = nullptr, *wroll = nullptr;
-  // cross slots: force, torque, strain energy, rolling magnitude
-  Vec3 *cf = nullptr, *ct = nullptr;
-  double *ce = nullptr, *cr = nullptr;
-  const Index* slot0 = nullptr;
-  const PairParams* table = nullptr;
-  const WallElement* wall = nullptr;
-  const Index *vb = nullptr, *vi = nullptr;
-  double* strain = nullptr;   ///< per particle (strain-energy observer)
-  double* roll_mag = nullptr; ///< per particle (implicit rolling)
-  // machine parts: poses, moving flags, per (chunk, part) force and torque about the origin
-  const RigidState* pose = nullptr;
-  const unsigned char* moving = nullptr;
-  Vec3* part_acc = nullptr;
-  // energy audit: per chunk
-  bool audit = false;
-  double* audit_chunk = nullptr;
-  // wear: per wall pair normal energy, shear energy, Archard volume
-  bool wear = false;
-  double* wear_slot = nullptr;
-  double archard = 0;
-  LawStep step;
-  YoungFragments young;
+
+/// The run-time switches of the loop.
+struct LoopFlags {
+  bool advance, young, audit, wear;
 };
 
+// What the loop reads and writes, in small views by role; the pieces below take them by value.
+// Every call in the pair loop is inlined (RUBBLE_HD forces it): a call that takes the
+// contact's geometry or results by reference and stays out of line forces them into memory,
+// and the loop then ran 20-25 % slower (measured with absorbed() left to the compiler).
+
+/// The particles' state.
+struct Bodies {
+  const Vec3 *x, *v, *w;
+  const double *r, *m;
+  const MaterialId* mat;
+};
+/// The pair list and its histories.
+struct PairList {
+  const Index *begin, *partner;
+  Vec3 *shear, *roll;
+};
+/// The wall list, its histories and the surfaces.
+struct WallList {
+  const Index *begin, *element;
+  Vec3 *shear, *roll;
+  const WallElement* wall;
+  const Index *vtx_begin, *vtx_items; ///< triangles around each welded vertex (CSR)
+};
+/// Cross-chunk slots: a pair whose partner lies in another chunk writes its reaction here.
+struct CrossSlots {
+  Vec3 *force, *torque;
+  double *energy, *roll;
+  const Index* chunk_begin;
+};
+/// Per-particle results: force, torque, strain energy, rolling magnitude.
+struct Results {
+  Vec3 *f, *t;
+  double *strain, *roll_mag;
+};
+/// The material pairs' parameters (nm x nm).
+struct PairTable {
+  const PairParams* p;
+  std::size_t nm;
+  [[nodiscard]] const PairParams* row(MaterialId a) const { return p + a * nm; }
+};
+/// Machine parts: poses, moving flags, per (chunk, part) force and torque about the origin.
+struct PartSums {
+  const RigidState* pose;
+  const unsigned char* moving;
+  Vec3* acc;
+  std::size_t np;
+};
+/// Observers that a run may switch on: the energy audit (per chunk) and wear (per wall pair:
+/// normal energy, shear energy, Archard volume).
+struct Observers {
+  double* audit_chunk;
+  double* wear_slot;
+  double archard;
+};
+
+/// Everything, as compute_forces gathers it.
+struct ForceContext {
+  std::size_t n = 0, chunk_size = 0, chunks = 0;
+  Bodies bodies{};
+  PairList pairs{};
+  WallList walls{};
+  CrossSlots cross{};
+  Results out{};
+  PairTable table{};
+  PartSums parts{};
+  Observers obs{};
+  LawStep step;
+  YoungFragments young;
+  LoopFlags flags{};
+};
+
+/// The sibling law with the spring scale and its rate of the contact's age.
+RUBBLE_HD ContactForces sibling_law(const PairParams& pp, const ContactGeometry& g, LawStep step,
+                                                       double scale, double rate) {
+  step.spring_scale = scale;
+  step.spring_scale_rate = rate;
+  return SiblingLaw::eval(pp, g, step, LawHistory{});
+}
+
+/// Particle i's contacts with the particles of its list; [a, b) is its chunk.
 template <class Law, bool Energy>
-void pair_contacts(const ForceContext& c, std::size_t chunk, Index i, Index a, Index b, Index& slot,
-                               Collected& acc) {
+[[gnu::always_inline]] inline void pair_contacts(const Bodies B, const PairList L, const CrossSlots X, const Results R,
+                                                 const PairTable T, const LawStep step, const YoungFragments young,
+                                                 const LoopFlags fl, double* audit, Index i, Index a, Index b,
+                                                 Index& slot, Collected& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
-  const PairParams* row = c.table + c.mat[i] * c.nm;
-  const Vec3 xi = c.x[i];
-  const double ri = c.r[i];
-  for (Index k = c.beg[i]; k < c.beg[i + 1]; ++k) {
-    const Index j = c.partner[k];
+  const PairParams* row = T.row(B.mat[i]);
+  const Vec3 xi = B.x[i];
+  const double ri = B.r[i];
+  for (Index k = L.begin[i]; k < L.begin[i + 1]; ++k) {
+    const Index j = L.partner[k];
     const bool cross_chunk = j < a || j >= b;
     ContactGeometry g;
     // the overlap test first, on positions and radii alone: velocities, mass and material of
     // j are loaded only for a contact (about half of the listed pairs)
-    if (!spheres_overlap(xi, c.x[j], ri, c.r[j]) ||
-        !sphere_sphere_geometry(xi, c.x[j], c.v[i], c.v[j], c.w[i], c.w[j], ri, c.r[j], c.m[i], c.m[j], g)) {
+    if (!spheres_overlap(xi, B.x[j], ri, B.r[j]) ||
+        !sphere_sphere_geometry(xi, B.x[j], B.v[i], B.v[j], B.w[i], B.w[j], ri, B.r[j], B.m[i], B.m[j], g)) {
       // contact ended (or never began): its history restarts from zero. Written only when
       // non-zero so that the lines of idle pairs stay clean in cache.
-      if (c.step.advance) {
-        if (!(c.shear[k] == Vec3{})) c.shear[k] = Vec3{};
-        if constexpr (kRollHistory) c.roll[k] = Vec3{};
+      if (fl.advance) {
+        if (!(L.shear[k] == Vec3{})) L.shear[k] = Vec3{};
+        if constexpr (kRollHistory) L.roll[k] = Vec3{};
       }
       if (cross_chunk) {
-        c.cf[slot] = c.ct[slot] = Vec3{};
-        if constexpr (Energy) c.ce[slot] = 0;
-        if constexpr (kImplicitRoll) c.cr[slot] = 0;
+        X.force[slot] = X.torque[slot] = Vec3{};
+        if constexpr (Energy) X.energy[slot] = 0;
+        if constexpr (kImplicitRoll) X.roll[slot] = 0;
         ++slot;
       }
       continue;
     }
-    const PairParams& pp = row[c.mat[j]];
+    const PairParams& pp = row[B.mat[j]];
     ContactForces cfo;
-    const YoungFragments::Scale ys = c.young.pair(i, j);
-    if (ys.kind == YoungFragments::Kind::Sibling) {
-      if (c.step.advance) {
-        c.shear[k] = Vec3{};
-        if constexpr (kRollHistory) c.roll[k] = Vec3{};
+    double age = 0;
+    if (fl.young && young.siblings(i, j, age)) {
+      if (fl.advance) {
+        L.shear[k] = Vec3{};
+        if constexpr (kRollHistory) L.roll[k] = Vec3{};
       }
-      LawStep st = c.step;
-      st.spring_scale = ys.s;
-      st.spring_scale_rate = ys.rate;
-      cfo = SiblingLaw::eval(pp, g, st, LawHistory{});
+      cfo = sibling_law(pp, g, step, young.spring_scale(age), young.spring_rate());
     } else {
-      cfo = Law::eval(pp, g, c.step, LawHistory{c.shear + k, kRollHistory ? c.roll + k : nullptr});
-      if (ys.kind == YoungFragments::Kind::Young) scale_contact(cfo, ys.s, ys.rate);
+      cfo = Law::eval(pp, g, step, LawHistory{L.shear + k, kRollHistory ? L.roll + k : nullptr});
+      if (young.global_on && young.young(age = young.age(i, j))) scale_contact(cfo, young.factor(age), young.factor_rate());
     }
-    if (c.audit) c.audit_chunk[chunk] += absorbed(cfo, g, c.step.dt);
+    if (fl.audit) *audit += absorbed(cfo, g, step.dt);
     acc.f += cfo.force_i;
     acc.t += cfo.torque_i;
     if constexpr (kImplicitRoll) acc.roll += cfo.roll_i;
@@ -131,25 +181,29 @@ void pair_contacts(const ForceContext& c, std::size_t chunk, Index i, Index a, I
       ej = pp.share_n_j * en + pp.share_t_j * cfo.energy_t;
     }
     if (cross_chunk) {
-      c.cf[slot] = -cfo.force_i;
-      c.ct[slot] = cfo.torque_j;
-      if constexpr (Energy) c.ce[slot] = ej;
-      if constexpr (kImplicitRoll) c.cr[slot] = cfo.roll_j;
+      X.force[slot] = -cfo.force_i;
+      X.torque[slot] = cfo.torque_j;
+      if constexpr (Energy) X.energy[slot] = ej;
+      if constexpr (kImplicitRoll) X.roll[slot] = cfo.roll_j;
       ++slot;
     } else {
-      c.f[j] -= cfo.force_i;
-      c.t[j] += cfo.torque_j;
-      if constexpr (Energy) c.strain[j] += ej;
-      if constexpr (kImplicitRoll) c.roll_mag[j] += cfo.roll_j;
+      R.f[j] -= cfo.force_i;
+      R.t[j] += cfo.torque_j;
+      if constexpr (Energy) R.strain[j] += ej;
+      if constexpr (kImplicitRoll) R.roll_mag[j] += cfo.roll_j;
     }
   }
 }
 
+/// Particle i's contacts with the walls of its list; `chunk` is its chunk's index.
 template <class Law, bool Energy>
-void wall_contacts(const ForceContext& c, std::size_t chunk, Index i, Collected& acc) {
+[[gnu::always_inline]] inline void wall_contacts(const Bodies B, const WallList W, const PairTable T,
+                                                 const PartSums P, const Observers O, const LawStep step,
+                                                 const YoungFragments young, const LoopFlags fl, std::size_t chunk,
+                                                 Index i, Collected& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
-  const Index wk0 = c.wbeg[i], wk1 = c.wbeg[i + 1];
+  const Index wk0 = W.begin[i], wk1 = W.begin[i + 1];
   if (wk0 == wk1) return;
   // rules in sim/wall_contact.hpp: pass 1 decides which contacts count; pass 2 hands the
   // spring of a contact that just ended to a new one on the same surface (a particle moving
@@ -158,91 +212,115 @@ void wall_contacts(const ForceContext& c, std::size_t chunk, Index i, Collected&
   Vec3 hcp[kMaxW];
   double hd[kMaxW];
   bool hon[kMaxW];
-  WallContactFilter filter(c.r[i]);
-  auto classify = [&](Index k, Vec3& cp, double& d) { return filter.counts(c.wall, c.welem[k], c.x[i], cp, d, c.vb, c.vi); };
+  WallContactFilter filter(B.r[i]);
+  auto classify = [&](Index k, Vec3& cp, double& d) {
+    return filter.counts(W.wall, W.element[k], B.x[i], cp, d, W.vtx_begin, W.vtx_items);
+  };
   const int nh = static_cast<int>(std::min<Index>(wk1 - wk0, kMaxW));
   for (int q = 0; q < nh; ++q) hon[q] = classify(wk0 + q, hcp[q], hd[q]);
-  if (c.step.advance)
+  if (fl.advance)
     for (int q = 0; q < nh; ++q) {
       const Index kq = wk0 + q;
-      if (!hon[q] || !(c.wshear[kq] == Vec3{}) || c.wall[c.welem[kq]].kind != WallKind::Triangle) continue;
+      if (!hon[q] || !(W.shear[kq] == Vec3{}) || W.wall[W.element[kq]].kind != WallKind::Triangle) continue;
       for (int s2 = 0; s2 < nh; ++s2) {
         const Index ks = wk0 + s2;
-        if (hon[s2] || c.wshear[ks] == Vec3{} || c.wall[c.welem[ks]].group != c.wall[c.welem[kq]].group) continue;
-        c.wshear[kq] = c.wshear[ks];
-        c.wshear[ks] = Vec3{};
+        if (hon[s2] || W.shear[ks] == Vec3{} || W.wall[W.element[ks]].group != W.wall[W.element[kq]].group) continue;
+        W.shear[kq] = W.shear[ks];
+        W.shear[ks] = Vec3{};
         if constexpr (kRollHistory) {
-          c.wroll[kq] = c.wroll[ks];
-          c.wroll[ks] = Vec3{};
+          W.roll[kq] = W.roll[ks];
+          W.roll[ks] = Vec3{};
         }
         break;
       }
     }
-  const YoungFragments::Scale ys = c.young.wall(i);
+  const double age = young.global_on ? young.age(i) : 0.0;
+  const bool young_i = young.global_on && young.young(age);
+  const PairParams* row = T.row(B.mat[i]);
   for (Index k = wk0; k < wk1; ++k) {
     const int q = static_cast<int>(k - wk0);
     Vec3 cp;
     double d;
     const bool on = q < kMaxW ? (cp = hcp[q], d = hd[q], hon[q]) : classify(k, cp, d);
     if (!on) {
-      if (c.step.advance) {
-        c.wshear[k] = Vec3{};
-        if constexpr (kRollHistory) c.wroll[k] = Vec3{};
+      if (fl.advance) {
+        W.shear[k] = Vec3{};
+        if constexpr (kRollHistory) W.roll[k] = Vec3{};
       }
-      if (c.wear) c.wear_slot[3 * k] = c.wear_slot[3 * k + 1] = c.wear_slot[3 * k + 2] = 0;
+      if (fl.wear) O.wear_slot[3 * k] = O.wear_slot[3 * k + 1] = O.wear_slot[3 * k + 2] = 0;
       continue;
     }
-    const WallElement& we = c.wall[c.welem[k]];
-    const bool moves = c.moving[we.part] != 0;
-    const RigidState& pose = c.pose[we.part];
+    const WallElement& we = W.wall[W.element[k]];
+    const bool moves = P.moving[we.part] != 0;
+    const RigidState& pose = P.pose[we.part];
     ContactGeometry g;
-    sphere_wall_geometry(wall_contact_normal(we, c.x[i], cp, d), d, c.v[i], c.w[i], c.r[i], c.m[i], moves,
+    sphere_wall_geometry(wall_contact_normal(we, B.x[i], cp, d), d, B.v[i], B.w[i], B.r[i], B.m[i], moves,
                          moves ? point_velocity(pose, cp) : Vec3{}, pose.w, g);
-    const PairParams& pw = c.table[c.mat[i] * c.nm + we.material];
-    ContactForces cfo = Law::eval(pw, g, c.step, LawHistory{c.wshear + k, kRollHistory ? c.wroll + k : nullptr});
-    if (ys.kind == YoungFragments::Kind::Young) scale_contact(cfo, ys.s, ys.rate);
-    if (c.audit) c.audit_chunk[chunk] += absorbed(cfo, g, c.step.dt);
+    const PairParams& pw = row[we.material];
+    ContactForces cfo = Law::eval(pw, g, step, LawHistory{W.shear + k, kRollHistory ? W.roll + k : nullptr});
+    if (young_i) scale_contact(cfo, young.factor(age), young.factor_rate());
+    if (fl.audit) O.audit_chunk[chunk] += absorbed(cfo, g, step.dt);
     acc.f += cfo.force_i;
     acc.t += cfo.torque_i;
     if constexpr (kImplicitRoll) acc.roll += cfo.roll_i;
     if constexpr (Energy) acc.strain += pw.share_n_i * (cfo.energy_n + cfo.energy_approach) + pw.share_t_i * cfo.energy_t;
     // the part's sums: force, and torque about the origin
-    Vec3* pa = c.part_acc + 2 * (chunk * c.np + we.part);
+    Vec3* pa = P.acc + 2 * (chunk * P.np + we.part);
     pa[0] -= cfo.force_i;
-    pa[1] -= cross(c.x[i], cfo.force_i) + cfo.torque_i;
-    if (c.wear) {
+    pa[1] -= cross(B.x[i], cfo.force_i) + cfo.torque_i;
+    if (fl.wear) {
       const double vn = dot(g.v_rel, g.n);
       const Vec3 vt = g.v_rel - vn * g.n;
       const Vec3 ft = cfo.force_i + cfo.normal_force * g.n;
-      double* ws = c.wear_slot + 3 * k;
-      ws[0] = std::fabs(cfo.normal_force * vn) * c.step.dt;
-      ws[1] = std::fabs(dot(ft, vt)) * c.step.dt;
-      ws[2] = c.archard * std::fabs(cfo.normal_force) * norm(vt) * c.step.dt;
+      double* ws = O.wear_slot + 3 * k;
+      ws[0] = std::fabs(cfo.normal_force * vn) * step.dt;
+      ws[1] = std::fabs(dot(ft, vt)) * step.dt;
+      ws[2] = O.archard * std::fabs(cfo.normal_force) * norm(vt) * step.dt;
     }
   }
 }
 
+/// The loop over fixed chunks of particles (dynamic schedule; the results do not depend on
+/// which thread takes which chunk).
 template <class Law, bool Energy> void force_loop(const ForceContext& c) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t chunk = 0; chunk < c.nc; ++chunk) {
-    const Index a = static_cast<Index>(chunk * c.ch);
-    const Index b = static_cast<Index>(std::min(c.n, (chunk + 1) * c.ch));
-    for (Index i = a; i < b; ++i) c.f[i] = c.t[i] = Vec3{};
+  // the views are copied inside the parallel region: shared with the threads, a struct is
+  // reached through a pointer to this frame
+#pragma omp parallel
+  {
+  const Bodies B = c.bodies;
+  const PairList L = c.pairs;
+  const WallList W = c.walls;
+  const CrossSlots X = c.cross;
+  const Results R = c.out;
+  const PairTable T = c.table;
+  const PartSums P = c.parts;
+  const Observers O = c.obs;
+  const LawStep step = c.step;
+  const YoungFragments young = c.young;
+  const LoopFlags fl = c.flags;
+  const std::size_t n = c.n, ch = c.chunk_size, nc = c.chunks;
+#pragma omp for schedule(dynamic, 1)
+  for (std::size_t chunk = 0; chunk < nc; ++chunk) {
+    const Index a = static_cast<Index>(chunk * ch);
+    const Index b = static_cast<Index>(std::min(n, (chunk + 1) * ch));
+    for (Index i = a; i < b; ++i) R.f[i] = R.t[i] = Vec3{};
     if constexpr (Energy)
-      for (Index i = a; i < b; ++i) c.strain[i] = 0;
+      for (Index i = a; i < b; ++i) R.strain[i] = 0;
     if constexpr (kImplicitRoll)
-      for (Index i = a; i < b; ++i) c.roll_mag[i] = 0;
-    Index slot = c.slot0[chunk];
+      for (Index i = a; i < b; ++i) R.roll_mag[i] = 0;
+    Index slot = X.chunk_begin[chunk];
+    double* audit = O.audit_chunk + chunk;
     for (Index i = a; i < b; ++i) {
       Collected acc;
-      pair_contacts<Law, Energy>(c, chunk, i, a, b, slot, acc);
-      wall_contacts<Law, Energy>(c, chunk, i, acc);
-      c.f[i] += acc.f;
-      c.t[i] += acc.t;
-      if constexpr (Energy) c.strain[i] += acc.strain;
-      if constexpr (kImplicitRoll) c.roll_mag[i] += acc.roll;
+      pair_contacts<Law, Energy>(B, L, X, R, T, step, young, fl, audit, i, a, b, slot, acc);
+      wall_contacts<Law, Energy>(B, W, T, P, O, step, young, fl, chunk, i, acc);
+      R.f[i] += acc.f;
+      R.t[i] += acc.t;
+      if constexpr (Energy) R.strain[i] += acc.strain;
+      if constexpr (kImplicitRoll) R.roll_mag[i] += acc.roll;
     }
+  }
   }
 }
 
@@ -273,60 +351,34 @@ YoungFragments Simulation::young_fragments() const {
 void Simulation::compute_forces(bool advance) {
   ForceContext c;
   c.n = ps_.size();
-  c.ch = nl_.chunk_size();
-  c.nc = nl_.num_chunks();
-  c.x = ps_.x();
-  c.v = ps_.v();
-  c.w = ps_.w();
-  c.f = ps_.f();
-  c.t = ps_.t();
-  c.r = ps_.radius();
-  c.m = ps_.mass();
-  c.mat = ps_.material();
-  c.beg = nl_.begin();
-  c.partner = nl_.partner();
-  c.shear = nl_.shear();
-  c.roll = nl_.rolling();
-  c.wbeg = nl_.wall_begin();
-  c.welem = nl_.wall_element();
-  c.wshear = nl_.wall_shear();
-  c.wroll = nl_.wall_rolling();
-  c.cf = nl_.cross_force();
-  c.ct = nl_.cross_torque();
-  c.ce = nl_.cross_energy();
-  c.cr = nl_.cross_rolling();
-  c.slot0 = nl_.chunk_slot_begin();
-  c.table = pair_table_.data();
-  c.nm = nmat_;
-  c.wall = walls_.data();
-  c.vb = vtx_begin_.data();
-  c.vi = vtx_items_.data();
+  c.chunk_size = nl_.chunk_size();
+  c.chunks = nl_.num_chunks();
+  c.bodies = {ps_.x(), ps_.v(), ps_.w(), ps_.radius(), ps_.mass(), ps_.material()};
+  c.pairs = {nl_.begin(), nl_.partner(), nl_.shear(), nl_.rolling()};
+  c.walls = {nl_.wall_begin(), nl_.wall_element(), nl_.wall_shear(), nl_.wall_rolling(), walls_.data(),
+             vtx_begin_.data(), vtx_items_.data()};
+  c.cross = {nl_.cross_force(), nl_.cross_torque(), nl_.cross_energy(), nl_.cross_rolling(), nl_.chunk_slot_begin()};
   const bool energy = !shear_fraction_.empty();
   if (energy) strain_.resize(c.n);
-  c.strain = strain_.data();
   if (rolling_is_implicit(cfg_.rolling)) roll_mag_.resize(c.n);
-  c.roll_mag = roll_mag_.data();
-  c.np = parts_.size();
-  part_pose_.resize(c.np);
-  part_moving_.resize(c.np);
-  for (std::size_t p = 0; p < c.np; ++p) {
+  c.out = {ps_.f(), ps_.t(), strain_.data(), roll_mag_.data()};
+  c.table = {pair_table_.data(), nmat_};
+  const std::size_t np = parts_.size();
+  part_pose_.resize(np);
+  part_moving_.resize(np);
+  for (std::size_t p = 0; p < np; ++p) {
     part_pose_[p] = parts_[p].pose;
     part_moving_[p] = parts_[p].moving ? 1 : 0;
   }
-  c.pose = part_pose_.data();
-  c.moving = part_moving_.data();
-  part_acc_.assign(2 * c.nc * c.np, Vec3{});
-  c.part_acc = part_acc_.data();
-  c.audit = audit_on_;
-  if (c.audit) audit_chunk_.assign(c.nc, 0.0);
-  c.audit_chunk = audit_chunk_.data();
-  c.wear = wear_on_;
-  if (c.wear) wear_slot_.resize(3 * nl_.num_wall_pairs());
-  c.wear_slot = wear_slot_.data();
-  c.archard = archard_;
+  part_acc_.assign(2 * c.chunks * np, Vec3{});
+  c.parts = {part_pose_.data(), part_moving_.data(), part_acc_.data(), np};
+  if (audit_on_) audit_chunk_.assign(c.chunks, 0.0);
+  if (wear_on_) wear_slot_.resize(3 * nl_.num_wall_pairs());
+  c.obs = {audit_chunk_.data(), wear_slot_.data(), archard_};
   c.step.dt = cfg_.dt;
   c.step.advance = advance;
   c.young = young_fragments();
+  c.flags = {advance, c.young.on, audit_on_, wear_on_};
   static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumContactLaws>{});
   kLoops[static_cast<std::size_t>(cfg_.rolling)][energy ? 1 : 0](c);
 }

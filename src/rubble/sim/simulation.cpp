@@ -574,15 +574,21 @@ Diagnostics Simulation::diagnostics() const {
         ContactGeometry g;
         if (!sphere_sphere_geometry(x[i], x[j], v[i], v[j], w[i], w[j], r[i], r[j], 1.0, 1.0, g)) continue;
         const PairParams& pp = pair_table_[mat[i] * nmat_ + mat[j]];
-        const YoungFragments::Scale ys = young.pair(static_cast<Index>(i), j);
         const double un = hertz_normal_energy(pp, g);
-        s.elastic += ys.kind == YoungFragments::Kind::Sibling ? ys.s * un : ys.s * (un + tangential(pp, g, shear[k]));
+        double age = 0;
+        if (young.on && young.siblings(static_cast<Index>(i), j, age))
+          s.elastic += young.spring_scale(age) * un; // no tangential spring
+        else if (young.global_on && young.young(age = young.age(static_cast<Index>(i), j)))
+          s.elastic += young.factor(age) * (un + tangential(pp, g, shear[k]));
+        else
+          s.elastic += un + tangential(pp, g, shear[k]);
         s.contacts++;
         s.max_ratio = std::max(s.max_ratio, g.overlap / std::min(r[i], r[j]));
       }
       // the contacts the force loop counts: an edge or vertex of a mesh once (wall_contact.hpp)
       WallContactFilter filter(r[i]);
-      const YoungFragments::Scale ys = young.wall(static_cast<Index>(i));
+      const double age_i = young.global_on ? young.age(static_cast<Index>(i)) : 0.0;
+      const double factor_i = young.global_on && young.young(age_i) ? young.factor(age_i) : 1.0;
       for (Index k = nl_.wall_begin()[i]; k < nl_.wall_begin()[i + 1]; ++k) {
         const Index e = nl_.wall_element()[k];
         const WallElement& we = walls_[e];
@@ -592,7 +598,7 @@ Diagnostics Simulation::diagnostics() const {
         ContactGeometry g;
         sphere_wall_geometry(wall_contact_normal(we, x[i], cp, gap), gap, v[i], w[i], r[i], m[i], false, {}, {}, g);
         const PairParams& pw = pair_table_[mat[i] * nmat_ + we.material];
-        s.elastic += ys.s * (hertz_normal_energy(pw, g) + tangential(pw, g, wshear[k]));
+        s.elastic += factor_i * (hertz_normal_energy(pw, g) + tangential(pw, g, wshear[k]));
         s.wall_contacts++;
         s.max_ratio = std::max(s.max_ratio, g.overlap / r[i]);
       }

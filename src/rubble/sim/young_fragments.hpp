@@ -2,7 +2,8 @@
 /// \file
 /// Fragment damping as the force loop and the diagnostics see it
 /// (Simulation::set_fragment_damping): which contacts belong to young fragments, and the
-/// factor each gets.
+/// factor each gets. A run without fragment damping pays one test of a loop-invariant flag
+/// per contact.
 #include <algorithm>
 
 #include "rubble/core/hd.hpp"
@@ -10,33 +11,30 @@
 
 namespace rubble {
 
-/// Fragment damping as the loop and the diagnostics see it (Simulation::set_fragment_damping).
 struct YoungFragments {
-  enum class Kind : unsigned char { Mature, Sibling, Young };
-  /// Sibling: the spring scale of SiblingLaw; Young: the factor on the whole contact.
-  struct Scale {
-    Kind kind = Kind::Mature;
-    double s = 1, rate = 0; ///< the factor and its rate [1/s]
-  };
-  const double* family = nullptr;
-  const double* birth = nullptr;
-  double time = 0, local = 1, global = 0, now = 0;
-  bool on = false, global_on = false;
+  const double* family = nullptr; ///< per particle: the id of the mother it broke from (0: none)
+  const double* birth = nullptr;  ///< per particle: when it was born [s]
+  double time = 0;    ///< the damping time [s]
+  double local = 1;   ///< local strength: sibling springs rise from 1 - local to 1 over `time`
+  double global = 0;  ///< global strength: other contacts of a young fragment transmit 1 - global (1 - age/time)
+  double now = 0;     ///< [s]
+  bool on = false;        ///< fragment damping set
+  bool global_on = false; ///< on and global > 0
 
-  [[nodiscard]] RUBBLE_HD Scale pair(Index i, Index j) const {
-    if (!on) return {};
-    double age = 0;
-    if (family[i] != 0 && family[i] == family[j] && (age = now - std::max(birth[i], birth[j])) < time)
-      return {Kind::Sibling, 1.0 - local * (1.0 - age / time), local / time};
-    if (global_on && (age = now - std::max(birth[i], birth[j])) < time)
-      return {Kind::Young, 1.0 - global * (1.0 - age / time), global / time};
-    return {};
+  /// Whether i and j are young siblings; sets their age (the younger one's).
+  [[nodiscard]] RUBBLE_HD bool siblings(Index i, Index j, double& age) const {
+    return family[i] != 0 && family[i] == family[j] && (age = now - std::max(birth[i], birth[j])) < time;
   }
-  [[nodiscard]] RUBBLE_HD Scale wall(Index i) const {
-    double age = 0;
-    if (global_on && (age = now - birth[i]) < time) return {Kind::Young, 1.0 - global * (1.0 - age / time), global / time};
-    return {};
-  }
+  /// The sibling law's spring scale at that age, and its rate [1/s].
+  [[nodiscard]] RUBBLE_HD double spring_scale(double age) const { return 1.0 - local * (1.0 - age / time); }
+  [[nodiscard]] RUBBLE_HD double spring_rate() const { return local / time; }
+  /// The age of a contact between i and j (the younger body's), or of i's with a wall.
+  [[nodiscard]] RUBBLE_HD double age(Index i, Index j) const { return now - std::max(birth[i], birth[j]); }
+  [[nodiscard]] RUBBLE_HD double age(Index i) const { return now - birth[i]; }
+  /// Whether a contact of that age is scaled by the global strength, and by what (and its rate).
+  [[nodiscard]] RUBBLE_HD bool young(double age) const { return age < time; }
+  [[nodiscard]] RUBBLE_HD double factor(double age) const { return 1.0 - global * (1.0 - age / time); }
+  [[nodiscard]] RUBBLE_HD double factor_rate() const { return global / time; }
 };
 
 } // namespace rubble
