@@ -7,8 +7,9 @@
 # little viscous pin friction, `damping`, so that the swing started at rest dies out).
 #
 # Outputs: product.csv / psd.csv / summary.json (product d50, d80, fragmentation degree, mass
-# in the crusher over time), timeseries.csv with drive torque, power and work per part
-# (rotor, hammers.1..4, hammers_b.1..4, grate), and walls_*.vtu with wear per triangle.
+# in the crusher over time), timeseries.csv with torque (about the part and its axis), power
+# and work per part (rotor, hammers.1..4, hammers_b.1..4, grate), and walls_*.vtu with wear
+# per triangle.
 #
 # Fixed hammers for comparison: replace each `hinge:` block by `attach: rotor`.
 name: hammer-crusher

@@ -2,9 +2,9 @@
 # features in one small case. The paddle is a plate on a part that rotates about y at
 # 60 rpm (reached over 0.1 s); the flap rides on the paddle's pin and swings under
 # gravity, the centrifugal field and the particles' blows, between stops at +-90 degrees.
-# timeseries.csv gets force, drive torque, power and drive work per part; summary.json the
-# totals and the wear (Archard) per part; walls_*.vtu the parts in motion with wear per
-# triangle.
+# timeseries.csv gets force, torque (about the part and its axis), power and work per part;
+# summary.json the totals and the wear (Archard) per part; walls_*.vtu the parts in motion
+# with wear per triangle.
 name: paddle-mixer
 seed: 3
 materials: {include: ../../materials/kghm-copper-ore.yaml}

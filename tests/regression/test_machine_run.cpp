@@ -48,11 +48,14 @@ TEST(MachineRun, PaddleMixerRestartIsByteIdenticalAndPowerIsTorqueTimesRate) {
   for (std::size_t k = 0; k < ts.rows.size(); ++k) {
     // the law: 60 rpm reached linearly over 0.1 s
     const double t = ts.num(k, "time_s"), w = 2 * M_PI * std::min(1.0, t / 0.1);
-    const double p = ts.num(k, "paddle_power_W"), q = ts.num(k, "paddle_torque_Nm");
+    // the particles' torque on the paddle about its axis +y: the drive's power is -axial x rate
+    const double p = ts.num(k, "paddle_power_W"), q = ts.num(k, "paddle_axial_torque_Nm");
     peak = std::max(peak, std::fabs(p));
-    worst = std::max(worst, std::fabs(p - q * w));
+    worst = std::max(worst, std::fabs(p + q * w));
+    // the axis is y: the axial torque is the y component of the torque about the axis point
+    EXPECT_EQ(q, ts.num(k, "paddle_ty_Nm")) << "row " << k;
   }
-  // same forces, two formulas (F.v + tau_d.w against tau_axis w): round-off only
+  // same forces, two formulas (F.v + tau_d.w against -tau_axis w): round-off only
   EXPECT_GT(peak, 0.01) << "the paddle never pushed the ore";
   EXPECT_LE(worst, 1e-9 * peak);
   // the flap hangs free: its angle moves, within its stops

@@ -115,7 +115,10 @@ def write_run(folder, variant, rep, scale, d50, d80, rotor, wear, gens):
     parts = []
     for name, kind in PARTS:
         p = {"name": name, "kind": kind, "drive_energy_J": drives[name], "mean_power_W": drives[name] / 7.0,
-             "peak_power_W": 2e5, "mean_torque_Nm": 1e3, "peak_torque_Nm": 5e3, "peak_force_N": 1e5}
+             "peak_power_W": 2e5, "peak_torque_Nm": 5e3, "peak_force_N": 1e5}
+        if kind != "fixed":
+            p["mean_axial_torque_Nm"] = 1e3
+            p["peak_axial_torque_Nm"] = 5e3
         if kind == "hinged":
             p["angle_rad"] = 0.1
         if wear and kind != "fixed":
@@ -148,17 +151,20 @@ def write_run(folder, variant, rep, scale, d50, d80, rotor, wear, gens):
     base = ["time_s", "particles", "mass_system_kg", "mass_fed_kg", "mass_sinks_kg", "mass_lost_kg", "kinetic_J",
             "contacts", "wall_contacts", "list_builds", "feed_short_events", "breakage_events", "damage_events",
             "fines_mass_kg", "breakage_energy_J", "elastic_J", "dissipated_J", "drive_work_J"]
-    per_part = ["fx_N", "fy_N", "fz_N", "torque_Nm", "power_W", "energy_J", "angle_rad"]
-    header = base + [f"{n}_{c}" for n, _ in PARTS for c in per_part]
+    def per_part(kind):
+        """A part's columns: the axial torque only for a part with an axis (hinged or driven)."""
+        return ["fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"] + (["axial_torque_Nm"] if kind != "fixed" else []) \
+            + ["power_W", "energy_J", "angle_rad"]
+    header = base + [f"{n}_{c}" for n, kind in PARTS for c in per_part(kind)]
     with open(os.path.join(folder, "timeseries.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(header)
         for i, t in enumerate(TIMES):
             row = [f"{t:g}", 5000, repr(scale * curve(t)), 50.0 * t, 30.0 * t, 0, 100.0, 4000, 300, i, 0,
                    10 * i, 30 * i, 8.0 * t, 200.0 * t, 2.0, 8e4 * t, 1e5 * t]
-            for name, _ in PARTS:
+            for name, kind in PARTS:
                 power = drives[name] / 7.0
-                row += [1.0, 2.0, 3.0, 10.0, power, power * t, 0.1]
+                row += [1.0, 2.0, 3.0, 0.0, 0.0, 10.0] + ([10.0] if kind != "fixed" else []) + [power, power * t, 0.1]
             w.writerow(row)
 
     # Sieves differ between runs; product passing of a Rosin-Rammler curve around d50.

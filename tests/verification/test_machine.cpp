@@ -13,14 +13,17 @@
 //  5. Hinged hammers: physical pendulum under gravity; centrifugal pendulum on a rotor; stops;
 //     a free hammer hitting spheres conserves energy (its pin does no work).
 //  6. Drive power = torque x omega; drive work = energy given to the particles (paddle; rotor
-//     with a hammer, the pin's work included).
+//     with a hammer, the pin's work included). The part columns: torque about the reference
+//     point, the axial torque its component along the axis, power = -axial torque x rate.
 //  7. Restart with moving and hinged parts, and 1 vs 2 threads: byte-identical.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -28,6 +31,7 @@
 #include "rubble/core/random.hpp"
 #include "rubble/io/binary_io.hpp"
 #include "rubble/sim/simulation.hpp"
+#include "rubble/study/machine.hpp"
 #include "test_support.hpp"
 
 namespace rubble {
@@ -1015,6 +1019,65 @@ SimConfig impactor_config() {
 }
 
 MaterialTable impactor_materials() { return test::one_material("rock", 1e7, kNu, kRho, 0.4, 0.5); }
+
+TEST(MachinePart, TorqueColumnsAreAboutTheReferencePointAndTheAxialOneDrivesThePower) {
+  // The impactor: a rotor about +z through c and a hammer on a pin parallel to z. The part
+  // columns (sample_parts, named by part_columns_header) give the particles' torque about the
+  // part's reference point (the rotor's axis point, the hammer's pin) and, both having an axis,
+  // its axial component. With the axis z, the axial torque is the z component; a drive's power
+  // is -axial torque x rate (the particles' torque opposes the drive when it pushes them), to
+  // round-off (bound 1e-10 of the largest power, as in the paddle test).
+  test::ScopedThreads threads(1);
+  Simulation s(impactor_materials(), impactor_config());
+  const std::uint32_t hammer = build_impactor(s);
+  s.setup();
+  std::map<std::string, std::size_t> col;
+  {
+    const std::string h = part_columns_header(s);
+    std::size_t k = 0, at = 0;
+    while (at < h.size()) {
+      ASSERT_EQ(h[at], ',');
+      const std::size_t next = std::min(h.find(',', at + 1), h.size());
+      col[h.substr(at + 1, next - at - 1)] = k++;
+      at = next;
+    }
+    EXPECT_EQ(k, 20u); // 10 a part: both have an axis
+  }
+  for (const char* n : {"rotor", "hammer"})
+    for (const char* c : {"fx_N", "tx_Nm", "ty_Nm", "tz_Nm", "axial_torque_Nm", "power_W", "energy_J", "angle_rad"})
+      ASSERT_EQ(col.count(std::string(n) + "_" + c), 1u) << n << "_" << c;
+  const Vec3 c{0.1, 0.1, 0.05};
+  double worst = 0, peak = 0, worst_z = 0, worst_ref = 0, peak_t = 0;
+  std::size_t pushing = 0;
+  for (std::size_t step = 0; step < 2500; ++step) {
+    s.step();
+    const std::vector<double> row = sample_parts(s);
+    ASSERT_EQ(row.size(), col.size());
+    auto at = [&](const std::string& name) { return row[col.at(name)]; };
+    const Part& rotor = s.parts()[1];
+    const Part& ha = s.parts()[hammer];
+    const Vec3 pin = ha.pose.rot * ha.hinge.pin + ha.pose.d;
+    const Vec3 t_rotor = rotor.torque - cross(c, rotor.force), t_hammer = ha.torque - cross(pin, ha.force);
+    for (const auto& [name, t] : {std::pair{std::string("rotor"), t_rotor}, std::pair{std::string("hammer"), t_hammer}}) {
+      peak_t = std::max(peak_t, norm(t));
+      worst_ref = std::max(worst_ref, norm(Vec3{at(name + "_tx_Nm"), at(name + "_ty_Nm"), at(name + "_tz_Nm")} - t));
+      worst_z = std::max(worst_z, std::fabs(at(name + "_axial_torque_Nm") - at(name + "_tz_Nm")));
+    }
+    const double p = at("rotor_power_W"), rate = rotor.pose.w.z;
+    if (p != 0) ++pushing;
+    peak = std::max(peak, std::fabs(p));
+    worst = std::max(worst, std::fabs(p + at("rotor_axial_torque_Nm") * rate));
+  }
+  std::printf("[measured] torque columns over 2500 steps (%zu with rotor power): largest power %.3e W, "
+              "|P + axial w| <= %.2e W; |axial - tz| <= %.2e N m, |tau - tau_ref| <= %.2e N m (largest |tau| %.3e N m)\n",
+              pushing, peak, worst, worst_z, worst_ref, peak_t);
+  EXPECT_GT(pushing, 100u);
+  EXPECT_GT(peak, 0);
+  EXPECT_LE(worst, 1e-10 * peak);
+  EXPECT_GT(peak_t, 0);
+  EXPECT_LE(worst_z, 1e-12 * peak_t);
+  EXPECT_LE(worst_ref, 1e-12 * peak_t);
+}
 
 TEST(MachinePart, RotorAndHammerWorkBalancesEnergy) {
   // The impactor of the restart test (a disc spun up to 20 rad/s in 0.02 s, a hammer on a pin

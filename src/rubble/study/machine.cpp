@@ -76,21 +76,28 @@ MotionLaw turned(MotionLaw m, const Turn& t) {
   return m;
 }
 
-double shaft_torque(const Part& p) {
+/// Where the torque columns of a part are taken: its reference point and, when it has one,
+/// its axis (world coordinates, now).
+struct PartFrame {
+  Vec3 point;
+  bool has_axis = false;
+  Vec3 axis;
+};
+
+PartFrame part_frame(const Part& p) {
   if (p.hinged) {
     const HingeSpec& h = p.hinge;
     // the carrier's pose is not kept here: the pin in world coordinates follows from the part
     // pose, which maps the rest pin to its current place (the hinge turns about it)
-    const Vec3 pin = p.pose.rot * h.pin + p.pose.d;
-    const Vec3 ax = p.pose.rot * h.axis;
-    return dot(p.torque - cross(pin, p.force), ax);
+    return {p.pose.rot * h.pin + p.pose.d, true, p.pose.rot * h.axis};
   }
   for (const auto& m : p.motion)
-    if (m.kind == MotionKind::Rotation || m.kind == MotionKind::Swing)
-      return -dot(p.torque - cross(m.point, p.force), m.axis);
-  const Vec3 c = p.pose.rot * p.centre + p.pose.d;
-  return norm(p.torque - cross(c, p.force));
+    if (m.kind == MotionKind::Rotation || m.kind == MotionKind::Swing) return {m.point, true, m.axis};
+  return {p.pose.rot * p.centre + p.pose.d, false, {}};
 }
+
+/// Columns of part p in a sample_parts() row.
+std::size_t part_columns(const Part& p) { return part_frame(p).has_axis ? 10 : 9; }
 
 } // namespace
 
@@ -203,7 +210,11 @@ std::vector<double> sample_parts(const Simulation& sim) {
   const auto& parts = sim.parts();
   for (std::size_t k = 1; k < parts.size(); ++k) {
     const Part& p = parts[k];
-    out.insert(out.end(), {p.force.x, p.force.y, p.force.z, shaft_torque(p), p.power, p.energy, p.hinged ? p.theta : 0.0});
+    const PartFrame f = part_frame(p);
+    const Vec3 tau = p.torque - cross(f.point, p.force); // about the reference point
+    out.insert(out.end(), {p.force.x, p.force.y, p.force.z, tau.x, tau.y, tau.z});
+    if (f.has_axis) out.push_back(dot(tau, f.axis));
+    out.insert(out.end(), {p.power, p.energy, p.hinged ? p.theta : 0.0});
   }
   return out;
 }
@@ -213,7 +224,9 @@ std::string part_columns_header(const Simulation& sim) {
   const auto& parts = sim.parts();
   for (std::size_t k = 1; k < parts.size(); ++k) {
     const std::string& n = parts[k].name;
-    h += fmt::format(",{0}_fx_N,{0}_fy_N,{0}_fz_N,{0}_torque_Nm,{0}_power_W,{0}_energy_J,{0}_angle_rad", n);
+    h += fmt::format(",{0}_fx_N,{0}_fy_N,{0}_fz_N,{0}_tx_Nm,{0}_ty_Nm,{0}_tz_Nm", n);
+    if (part_frame(parts[k]).has_axis) h += fmt::format(",{}_axial_torque_Nm", n);
+    h += fmt::format(",{0}_power_W,{0}_energy_J,{0}_angle_rad", n);
   }
   return h;
 }
@@ -223,26 +236,36 @@ nlohmann::json parts_summary(const Simulation& sim, const std::vector<std::vecto
   const auto& parts = sim.parts();
   const auto& wear = sim.wear();
   const auto& walls = sim.walls();
+  std::size_t c = 0; // the part's first column in a row
   for (std::size_t k = 1; k < parts.size(); ++k) {
     const Part& p = parts[k];
-    const std::size_t c = (k - 1) * kPartColumns;
-    double peak_f = 0, peak_t = 0, peak_p = 0, sum_t = 0;
+    const std::size_t nc = part_columns(p);
+    const bool axial = nc == 10;
+    const std::size_t pw = axial ? c + 7 : c + 6; // power column
+    double peak_f = 0, peak_t = 0, peak_a = 0, peak_p = 0, sum_a = 0;
     for (const auto& s : samples) {
-      if (s.size() < c + kPartColumns) continue;
+      if (s.size() < c + nc) continue;
       peak_f = std::max(peak_f, std::sqrt(s[c] * s[c] + s[c + 1] * s[c + 1] + s[c + 2] * s[c + 2]));
-      peak_t = std::max(peak_t, std::fabs(s[c + 3]));
-      peak_p = std::max(peak_p, s[c + 4]);
-      sum_t += s[c + 3];
+      peak_t = std::max(peak_t, std::sqrt(s[c + 3] * s[c + 3] + s[c + 4] * s[c + 4] + s[c + 5] * s[c + 5]));
+      if (axial) {
+        peak_a = std::max(peak_a, std::fabs(s[c + 6]));
+        sum_a += s[c + 6];
+      }
+      peak_p = std::max(peak_p, s[pw]);
     }
+    c += nc;
     const double t = sim.time();
     nlohmann::json j = {{"name", p.name},
                         {"kind", p.hinged ? "hinged" : (p.moving ? "moving" : "fixed")},
                         {"drive_energy_J", p.energy},
                         {"mean_power_W", t > 0 ? p.energy / t : 0.0},
                         {"peak_power_W", peak_p},
-                        {"mean_torque_Nm", samples.empty() ? 0.0 : sum_t / static_cast<double>(samples.size())},
                         {"peak_torque_Nm", peak_t},
                         {"peak_force_N", peak_f}};
+    if (axial) {
+      j["mean_axial_torque_Nm"] = samples.empty() ? 0.0 : sum_a / static_cast<double>(samples.size());
+      j["peak_axial_torque_Nm"] = peak_a;
+    }
     if (p.hinged) j["angle_rad"] = p.theta;
     if (sim.wear_enabled()) {
       double vol = 0, depth = 0, en = 0, et = 0;

@@ -26,16 +26,19 @@ double max_wall_speed(const Simulation& sim);
 /// The same bound for part k alone (a hinged part: its carrier's motion at its own reach).
 double part_max_speed(const Simulation& sim, std::size_t k);
 
-/// Values measured on the parts (all but the world), 7 per part in part order:
-/// fx fy fz [N] (particles on the part), torque [N m], power [W], energy [J], angle [rad].
-/// torque: for a part with a rotate/swing law, the drive torque about that law's axis
-/// (power = torque x rate); for a hinged part, the particles' torque about its pin axis;
-/// otherwise |torque| about the centre of its bounding box. angle: the hinge angle (0 else).
-inline constexpr std::size_t kPartColumns = 7;
+/// Values measured on the parts (all but the world), in part order, 9 or 10 per part:
+/// fx fy fz [N] (force of the particles on the part); tx ty tz [N m] (their torque on the part
+/// about its reference point: the pin of a hinged part, the axis point of the first rotate or
+/// swing law of a driven part, the centre of its bounding box otherwise); for a part with an
+/// axis (hinged: the pin axis; a rotate/swing law: that law's axis) the axial torque [N m],
+/// the particles' torque about that axis, positive by the right-hand rule about the axis as
+/// the scenario gives it (so a drive's power = -axial torque x rate); power [W]; energy [J];
+/// angle [rad] (the hinge angle, 0 else).
 std::vector<double> sample_parts(const Simulation& sim);
-/// CSV header fragment for sample_parts(): ",<name>_fx_N,...".
+/// CSV header fragment for sample_parts(): ",<name>_fx_N,...", the same columns.
 std::string part_columns_header(const Simulation& sim);
-/// Summary per part: energy, mean and peak power, mean and peak torque, peak force, wear.
+/// Summary per part: energy, mean and peak power, peak |torque| about the reference point,
+/// for a part with an axis the mean and peak |axial torque|, peak force, wear.
 /// `samples` holds the sample_parts() rows of the time series.
 nlohmann::json parts_summary(const Simulation& sim, const std::vector<std::vector<double>>& samples);
 /// Every part with triangles (the world's meshes too, as "world") as a binary STL at its
