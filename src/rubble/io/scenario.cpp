@@ -546,129 +546,126 @@ Scenario load_scenario_text(const std::string& text, const std::string& label, c
 }
 
 namespace {
-Scenario parse_scenario(YNode root, const std::string& path, const std::vector<std::string>& overrides) {
-  if (!overrides.empty()) {
-    // edited in place (yaml-cpp nodes are handles), so untouched values keep their line and
-    // column for messages; a Clone would drop them
-    YAML::Node tree = root.raw();
-    YNode::Overrides sets;
-    for (const auto& o : overrides) sets.emplace_back(apply_override(tree, o), o);
-    root = root.with_overrides(std::move(sets));
-  }
-  root.allow_keys({"name", "seed", "materials", "interactions", "domain", "gravity", "time", "contact", "geometry",
-                   "particles", "feed", "sinks", "output", "analysis", "breakage", "measure"});
-  Scenario s;
-  s.file = path;
-  s.name = root.str("name", fs::path(path).stem().string());
+
+/// `--set` edits applied to the tree in place (yaml-cpp nodes are handles), so untouched values
+/// keep their line and column for messages; a Clone would drop them.
+YNode with_overrides(YNode root, const std::vector<std::string>& overrides) {
+  if (overrides.empty()) return root;
+  YAML::Node tree = root.raw();
+  YNode::Overrides sets;
+  for (const auto& o : overrides) sets.emplace_back(apply_override(tree, o), o);
+  return root.with_overrides(std::move(sets));
+}
+
+void read_seed(const YNode& root, Scenario& s) {
   if (auto sd = root.get("seed")) {
     const long long v = sd->integer();
     if (v < 0) sd->fail("seed must be >= 0");
     s.seed = static_cast<std::uint64_t>(v);
   }
-  read_materials(root, s.materials);
+}
 
-  const YNode dom = root.at("domain");
+void read_domain(const YNode& dom, Scenario& s) {
   dom.allow_keys({"min", "max"});
   s.domain_min = dom.at("min").vec3(Dimension::Length);
   s.domain_max = dom.at("max").vec3(Dimension::Length);
   require_box(dom, s.domain_min, s.domain_max);
-  if (auto g = root.get("gravity")) s.gravity = g->vec3(Dimension::Acceleration);
+}
 
-  const YNode time = root.at("time");
+void read_time(const YNode& time, Scenario& s) {
   time.allow_keys({"step", "end", "force_step"});
   s.dt = time.at("step").quantity(Dimension::Time);
   require_positive(time.at("step"), s.dt, "step");
   s.end = time.at("end").quantity(Dimension::Time);
   require_positive(time.at("end"), s.end, "end");
   if (auto f = time.get("force_step")) s.force_dt = f->boolean();
+}
 
-  if (auto c = root.get("contact")) {
-    c->allow_keys({"model", "rolling", "skin"});
-    if (auto m = c->get("model"); m && m->str() != "hertz_mindlin")
-      m->fail(fmt::format("unknown contact model '{}' (hertz_mindlin)", m->str()));
-    std::string why;
-    if (auto r = c->get("rolling"); r && !parse_rolling_model(r->str(), s.rolling, &why)) r->fail(why);
-    s.skin = c->quantity("skin", Dimension::Length, 0.0);
-    if (s.skin < 0) c->at("skin").fail(fmt::format("skin must be >= 0, got {} m", s.skin));
+void read_contact(const YNode& c, Scenario& s) {
+  c.allow_keys({"model", "rolling", "skin"});
+  if (auto m = c.get("model"); m && m->str() != "hertz_mindlin")
+    m->fail(fmt::format("unknown contact model '{}' (hertz_mindlin)", m->str()));
+  std::string why;
+  if (auto r = c.get("rolling"); r && !parse_rolling_model(r->str(), s.rolling, &why)) r->fail(why);
+  s.skin = c.quantity("skin", Dimension::Length, 0.0);
+  if (s.skin < 0) c.at("skin").fail(fmt::format("skin must be >= 0, got {} m", s.skin));
+}
+
+/// Geometry entries, feeds, sinks and measurements share one name space.
+class UniqueNames {
+public:
+  void add(const YNode& at, const std::string& n) {
+    if (!names_.insert(n).second) at.fail(fmt::format("the name '{}' is used twice", n));
   }
 
-  std::set<std::string> names;
-  auto unique_name = [&](const YNode& at, const std::string& n) {
-    if (!names.insert(n).second) at.fail(fmt::format("the name '{}' is used twice", n));
-  };
-  if (auto geo = root.get("geometry"))
-    for (const auto& g : geo->items()) {
-      s.geometry.push_back(read_geometry(g, s));
-      unique_name(g, s.geometry.back().name);
-    }
-  if (auto parts = root.get("particles"))
-    for (const auto& p : parts->items()) {
-      p.allow_keys({"file", "material"});
-      InitialParticlesSpec ip{resolve(p.at("file"), p.at("file").str()), p.str("material", "")};
-      if (!fs::exists(ip.file)) p.at("file").fail(fmt::format("particle file '{}' does not exist", ip.file));
-      if (!ip.material.empty()) require_material(s, p.at("material"), ip.material);
-      s.particles.push_back(ip);
-    }
-  if (auto feed = root.get("feed"))
-    for (const auto& f : feed->items()) {
-      s.feed.push_back(read_feed(f, s));
-      unique_name(f, s.feed.back().name);
-    }
-  if (auto sinks = root.get("sinks"))
-    for (const auto& k : sinks->items()) {
-      s.sinks.push_back(read_sink(k, s));
-      unique_name(k, s.sinks.back().name);
-    }
+private:
+  std::set<std::string> names_;
+};
 
-  if (auto ms = root.get("measure"))
-    for (const auto& m : ms->items()) {
-      s.measure.push_back(read_measure(m, s));
-      unique_name(m, s.measure.back().name);
+/// The list under `key` (if any), each item read by `read(item, s)` and its name checked.
+template <class Spec, class Read>
+void read_named_list(const YNode& root, const char* key, std::vector<Spec>& out, Read read, const Scenario& s,
+                     UniqueNames& names) {
+  if (auto list = root.get(key))
+    for (const auto& item : list->items()) {
+      out.push_back(read(item, s));
+      names.add(item, out.back().name);
     }
+}
 
-  if (auto out = root.get("output")) {
-    out->allow_keys({"every", "checkpoint_every", "vtk", "plots", "fields", "wear_coefficient", "stl", "final_particles"});
-    s.output.every = out->quantity("every", Dimension::Time, s.output.every);
-    require_positive(*out, s.output.every, "output.every");
-    s.output.checkpoint_every = out->quantity("checkpoint_every", Dimension::Time, 0.0);
-    if (s.output.checkpoint_every < 0) out->at("checkpoint_every").fail("checkpoint_every must be >= 0");
-    if (auto v = out->get("vtk")) s.output.vtk = v->boolean();
-    if (auto p = out->get("plots")) s.output.plots = p->boolean();
-    if (auto p = out->get("stl")) s.output.stl = p->boolean();
-    if (auto p = out->get("final_particles")) s.output.final_particles = p->boolean();
-    if (auto w = out->get("wear_coefficient")) {
-      s.output.wear_coefficient = w->number();
-      if (!(s.output.wear_coefficient >= 0)) w->fail("wear_coefficient (Archard k/H, 1/Pa) must be >= 0");
-    }
-    if (auto fl = out->get("fields"))
-      for (const auto& f : fl->items(true)) {
-        // radius, velocity, angular_velocity, material, id, mass and the model state are always
-        // written; these add arrays
-        static const std::set<std::string> known{"force", "torque"};
-        if (!known.count(f.str())) f.fail(fmt::format("unknown field '{}' (extra particle fields: force, torque)", f.str()));
-        s.output.fields.push_back(f.str());
-      }
+void read_initial_particles(const YNode& list, Scenario& s) {
+  for (const auto& p : list.items()) {
+    p.allow_keys({"file", "material"});
+    InitialParticlesSpec ip{resolve(p.at("file"), p.at("file").str()), p.str("material", "")};
+    if (!fs::exists(ip.file)) p.at("file").fail(fmt::format("particle file '{}' does not exist", ip.file));
+    if (!ip.material.empty()) require_material(s, p.at("material"), ip.material);
+    s.particles.push_back(ip);
   }
-  if (auto an = root.get("analysis")) {
-    an->allow_keys({"stabilisation_interval", "stabilisation_count", "sieve_anchor", "reference_psd"});
-    s.analysis.stabilisation_interval = an->quantity("stabilisation_interval", Dimension::Time, 0.5);
-    require_positive(*an, s.analysis.stabilisation_interval, "stabilisation_interval");
-    if (auto c = an->get("stabilisation_count")) {
-      s.analysis.stabilisation_count = static_cast<int>(c->integer());
-      if (s.analysis.stabilisation_count < 1) c->fail("stabilisation_count must be >= 1");
-    }
-    s.analysis.sieve_anchor = an->quantity("sieve_anchor", Dimension::Length, 1e-3);
-    require_positive(*an, s.analysis.sieve_anchor, "sieve_anchor");
-    if (auto r = an->get("reference_psd")) {
-      s.analysis.reference_psd = resolve(*r, r->str());
-      if (!fs::exists(s.analysis.reference_psd)) r->fail(fmt::format("file '{}' does not exist", s.analysis.reference_psd));
-    }
+}
+
+void read_output(const YNode& out, OutputSpec& o) {
+  out.allow_keys({"every", "checkpoint_every", "vtk", "plots", "fields", "wear_coefficient", "stl", "final_particles"});
+  o.every = out.quantity("every", Dimension::Time, o.every);
+  require_positive(out, o.every, "output.every");
+  o.checkpoint_every = out.quantity("checkpoint_every", Dimension::Time, 0.0);
+  if (o.checkpoint_every < 0) out.at("checkpoint_every").fail("checkpoint_every must be >= 0");
+  if (auto v = out.get("vtk")) o.vtk = v->boolean();
+  if (auto p = out.get("plots")) o.plots = p->boolean();
+  if (auto p = out.get("stl")) o.stl = p->boolean();
+  if (auto p = out.get("final_particles")) o.final_particles = p->boolean();
+  if (auto w = out.get("wear_coefficient")) {
+    o.wear_coefficient = w->number();
+    if (!(o.wear_coefficient >= 0)) w->fail("wear_coefficient (Archard k/H, 1/Pa) must be >= 0");
   }
+  if (auto fl = out.get("fields"))
+    for (const auto& f : fl->items(true)) {
+      // radius, velocity, angular_velocity, material, id, mass and the model state are always
+      // written; these add arrays
+      static const std::set<std::string> known{"force", "torque"};
+      if (!known.count(f.str())) f.fail(fmt::format("unknown field '{}' (extra particle fields: force, torque)", f.str()));
+      o.fields.push_back(f.str());
+    }
+}
 
-  if (auto b = root.get("breakage")) s.breakage = read_breakage(*b, s);
+void read_analysis(const YNode& an, AnalysisSpec& a) {
+  an.allow_keys({"stabilisation_interval", "stabilisation_count", "sieve_anchor", "reference_psd"});
+  a.stabilisation_interval = an.quantity("stabilisation_interval", Dimension::Time, 0.5);
+  require_positive(an, a.stabilisation_interval, "stabilisation_interval");
+  if (auto c = an.get("stabilisation_count")) {
+    a.stabilisation_count = static_cast<int>(c->integer());
+    if (a.stabilisation_count < 1) c->fail("stabilisation_count must be >= 1");
+  }
+  a.sieve_anchor = an.quantity("sieve_anchor", Dimension::Length, 1e-3);
+  require_positive(an, a.sieve_anchor, "sieve_anchor");
+  if (auto r = an.get("reference_psd")) {
+    a.reference_psd = resolve(*r, r->str());
+    if (!fs::exists(a.reference_psd)) r->fail(fmt::format("file '{}' does not exist", a.reference_psd));
+  }
+}
 
-  // every pair of materials that can meet must have coefficients: checked here, before any
-  // particle exists, so the message can point at the scenario
+/// Every pair of materials that can meet must have coefficients: checked here, before any
+/// particle exists, so the message can point at the scenario.
+void check_interactions(const YNode& root, const Scenario& s) {
   std::vector<std::pair<std::string, std::string>> movers; // material, where it comes from
   for (std::size_t i = 0; i < s.feed.size(); ++i)
     for (const auto& l : s.feed[i].lithology) movers.emplace_back(l.first, fmt::format("feed '{}'", s.feed[i].name));
@@ -684,6 +681,31 @@ Scenario parse_scenario(YNode root, const std::string& path, const std::vector<s
         root.fail(fmt::format("no interaction defined for the material pair '{}'-'{}' (needed by {}); add it under "
                               "interactions:", a, b, where));
     }
+}
+
+Scenario parse_scenario(YNode root, const std::string& path, const std::vector<std::string>& overrides) {
+  root = with_overrides(std::move(root), overrides);
+  root.allow_keys({"name", "seed", "materials", "interactions", "domain", "gravity", "time", "contact", "geometry",
+                   "particles", "feed", "sinks", "output", "analysis", "breakage", "measure"});
+  Scenario s;
+  s.file = path;
+  s.name = root.str("name", fs::path(path).stem().string());
+  read_seed(root, s);
+  read_materials(root, s.materials);
+  read_domain(root.at("domain"), s);
+  if (auto g = root.get("gravity")) s.gravity = g->vec3(Dimension::Acceleration);
+  read_time(root.at("time"), s);
+  if (auto c = root.get("contact")) read_contact(*c, s);
+  UniqueNames names;
+  read_named_list(root, "geometry", s.geometry, read_geometry, s, names);
+  if (auto parts = root.get("particles")) read_initial_particles(*parts, s);
+  read_named_list(root, "feed", s.feed, read_feed, s, names);
+  read_named_list(root, "sinks", s.sinks, read_sink, s, names);
+  read_named_list(root, "measure", s.measure, read_measure, s, names);
+  if (auto out = root.get("output")) read_output(*out, s.output);
+  if (auto an = root.get("analysis")) read_analysis(*an, s.analysis);
+  if (auto b = root.get("breakage")) s.breakage = read_breakage(*b, s);
+  check_interactions(root, s);
   return s;
 }
 } // namespace

@@ -118,141 +118,183 @@ void NeighborList::keep_active_history() {
   release(shear_, roll_, wshear_, wroll_, cross_f_, cross_t_, cross_e_, cross_r_);
 }
 
-void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index) {
+namespace {
+
+/// The grid of the list build: one hashed cell grid per level of radii (factors of 2 from the
+/// smallest radius), all in one bucket table, cells counted from the lowest particle corner.
+struct Grid {
+  std::array<Level, kMaxLevels> lev{};
+  int nlev = 1;
+  Vec3 lo;
+  std::size_t nbuckets = 0;
+};
+
+std::int64_t cell_of(double v, double o, double h) { return static_cast<std::int64_t>(std::floor((v - o) / h)); }
+
+/// Refuses a particle at a non-finite position (the run became unstable).
+void check_finite(const ParticleStore& ps, std::size_t i) {
+  const Vec3* x = ps.x();
+  if (!(std::isfinite(x[i].x) && std::isfinite(x[i].y) && std::isfinite(x[i].z)))
+    throw std::runtime_error(fmt::format("particle {} has a non-finite position ({}, {}, {}): the simulation became "
+                                         "unstable (time step too large for the stiffness, or a particle pushed "
+                                         "through a wall)", ps.id()[i], x[i].x, x[i].y, x[i].z));
+}
+
+/// The levels of radii (the level of every particle in `level_of`), their cell edges
+/// (2 rmax + skin) and their share of the bucket table.
+Grid make_levels(const ParticleStore& ps, double skin, std::vector<Index>& level_of) {
   const std::size_t n = ps.size();
   const Vec3* x = ps.x();
   const double* r = ps.radius();
-  const double skin = cfg_.skin;
-
-  // --- levels -----------------------------------------------------------------
+  Grid g;
   double rmin = std::numeric_limits<double>::max(), rmax = 0;
-  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-          std::numeric_limits<double>::max()};
+  g.lo = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
   for (std::size_t i = 0; i < n; ++i) {
     if (ps.removed(static_cast<Index>(i))) continue;
-    if (!(std::isfinite(x[i].x) && std::isfinite(x[i].y) && std::isfinite(x[i].z)))
-      throw std::runtime_error(fmt::format("particle {} has a non-finite position ({}, {}, {}): the simulation became "
-                                           "unstable (time step too large for the stiffness, or a particle pushed "
-                                           "through a wall)", ps.id()[i], x[i].x, x[i].y, x[i].z));
+    check_finite(ps, i);
     rmin = std::min(rmin, r[i]);
     rmax = std::max(rmax, r[i]);
-    lo.x = std::min(lo.x, x[i].x);
-    lo.y = std::min(lo.y, x[i].y);
-    lo.z = std::min(lo.z, x[i].z);
+    g.lo.x = std::min(g.lo.x, x[i].x);
+    g.lo.y = std::min(g.lo.y, x[i].y);
+    g.lo.z = std::min(g.lo.z, x[i].z);
   }
-  int nlev = 1;
-  if (rmax > 0) nlev = std::min(kMaxLevels, 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12)));
-  level_of_.assign(n, 0);
-  std::array<Level, kMaxLevels> lev{};
+  if (rmax > 0) g.nlev = std::min(kMaxLevels, 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12)));
+  level_of.assign(n, 0);
+  auto& lev = g.lev;
   for (std::size_t i = 0; i < n; ++i) {
     if (ps.removed(static_cast<Index>(i))) continue;
     int L = static_cast<int>(std::floor(std::log2(r[i] / rmin) + 1e-12));
-    L = std::clamp(L, 0, nlev - 1);
-    level_of_[i] = static_cast<Index>(L);
+    L = std::clamp(L, 0, g.nlev - 1);
+    level_of[i] = static_cast<Index>(L);
     lev[L].count++;
     lev[L].rmax = std::max(lev[L].rmax, r[i]);
   }
-  std::size_t nbuckets = 0;
-  for (int L = 0; L < nlev; ++L) {
+  for (int L = 0; L < g.nlev; ++L) {
     lev[L].cell = 2.0 * lev[L].rmax + skin;
     const std::uint64_t t = lev[L].count ? next_pow2(2 * lev[L].count) : 1;
     lev[L].mask = t - 1;
-    lev[L].offset = nbuckets;
-    nbuckets += t;
+    lev[L].offset = g.nbuckets;
+    g.nbuckets += t;
   }
-  stats_.levels = static_cast<std::size_t>(nlev);
+  return g;
+}
 
-  // --- hashed cells: counting sort of particles by bucket -------------------------
-  auto cell_of = [&](double v, double o, double h) { return static_cast<std::int64_t>(std::floor((v - o) / h)); };
+/// Counting sort of the particles by bucket: the particles of bucket b are
+/// cell_items[cell_start[b] .. cell_start[b + 1]).
+void sort_into_buckets(const ParticleStore& ps, const Grid& g, const std::vector<Index>& level_of,
+                       std::vector<Index>& cell_start, std::vector<Index>& cell_items) {
+  const std::size_t n = ps.size();
+  const Vec3* x = ps.x();
   std::vector<std::uint32_t> bucket(n);
-  if (nbuckets >= 0xffffffffull) throw std::runtime_error("too many grid buckets");
-  cell_start_.assign(nbuckets + 1, 0);
+  if (g.nbuckets >= 0xffffffffull) throw std::runtime_error("too many grid buckets");
+  cell_start.assign(g.nbuckets + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (ps.removed(static_cast<Index>(i))) continue;
-    const Level& l = lev[level_of_[i]];
-    const std::uint64_t b = l.offset + cell_hash(cell_of(x[i].x, lo.x, l.cell), cell_of(x[i].y, lo.y, l.cell),
-                                                 cell_of(x[i].z, lo.z, l.cell), l.mask);
+    const Level& l = g.lev[level_of[i]];
+    const std::uint64_t b = l.offset + cell_hash(cell_of(x[i].x, g.lo.x, l.cell), cell_of(x[i].y, g.lo.y, l.cell),
+                                                 cell_of(x[i].z, g.lo.z, l.cell), l.mask);
     bucket[i] = static_cast<std::uint32_t>(b);
-    cell_start_[b + 1]++;
+    cell_start[b + 1]++;
   }
-  for (std::size_t b = 0; b < nbuckets; ++b) cell_start_[b + 1] += cell_start_[b];
-  cell_items_.resize(cell_start_[nbuckets]);
-  {
-    std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      if (!ps.removed(static_cast<Index>(i))) cell_items_[fill[bucket[i]]++] = static_cast<Index>(i);
-  }
-  release(bucket); // not needed during the search; keeps the build's peak memory down
+  for (std::size_t b = 0; b < g.nbuckets; ++b) cell_start[b + 1] += cell_start[b];
+  cell_items.resize(cell_start[g.nbuckets]);
+  std::vector<Index> fill(cell_start.begin(), cell_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!ps.removed(static_cast<Index>(i))) cell_items[fill[bucket[i]]++] = static_cast<Index>(i);
+}
 
-  // --- per-particle search, in fixed blocks -----------------------------------------
+/// Appends to `out` the partners j of particle i within r_i + r_j + skin: every j on a
+/// higher level, and on i's own level those with j > i (each pair once), unsorted.
+void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, double skin,
+                     const std::vector<Index>& level_of, const std::vector<Index>& cell_start,
+                     const std::vector<Index>& cell_items, std::vector<Index>& out) {
+  const Vec3* x = ps.x();
+  const double* r = ps.radius();
+  std::array<std::uint64_t, 27> bl{};
+  const Vec3 xi = x[i];
+  const double ri = r[i];
+  const int Li = static_cast<int>(level_of[i]);
+  for (int L = Li; L < g.nlev; ++L) {
+    const Level& l = g.lev[L];
+    if (l.count == 0) continue;
+    // reach <= cell edge, so the candidates lie within one cell of i's own cell; the
+    // clamp keeps rounding at an exact cell boundary from widening the range to 4 cells
+    const double reach = ri + l.rmax + skin;
+    auto span = [&](double v, double o, std::int64_t& a, std::int64_t& b) {
+      const std::int64_t c = cell_of(v, o, l.cell);
+      a = std::max(c - 1, cell_of(v - reach, o, l.cell));
+      b = std::min(c + 1, cell_of(v + reach, o, l.cell));
+    };
+    std::int64_t x0, x1, y0, y1, z0, z1;
+    span(xi.x, g.lo.x, x0, x1);
+    span(xi.y, g.lo.y, y0, y1);
+    span(xi.z, g.lo.z, z0, z1);
+    std::size_t nb = 0;
+    for (std::int64_t cz = z0; cz <= z1; ++cz)
+      for (std::int64_t cy = y0; cy <= y1; ++cy)
+        for (std::int64_t cx = x0; cx <= x1; ++cx) bl[nb++] = l.offset + cell_hash(cx, cy, cz, l.mask);
+    // hashed cells may collide; visit each bucket once
+    std::sort(bl.begin(), bl.begin() + nb);
+    nb = static_cast<std::size_t>(std::unique(bl.begin(), bl.begin() + nb) - bl.begin());
+    for (std::size_t q = 0; q < nb; ++q) {
+      for (Index s = cell_start[bl[q]]; s < cell_start[bl[q] + 1]; ++s) {
+        const Index j = cell_items[s];
+        if (L == Li && j <= i) continue;
+        const double cut = ri + r[j] + skin;
+        if (norm2(x[j] - xi) < cut * cut) out.push_back(j);
+      }
+    }
+  }
+}
+
+} // namespace
+
+void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index) {
+  const std::size_t n = ps.size();
+  const double skin = cfg_.skin;
+  const Grid g = make_levels(ps, skin, level_of_);
+  stats_.levels = static_cast<std::size_t>(g.nlev);
+  sort_into_buckets(ps, g, level_of_, cell_start_, cell_items_);
+
+  // per-particle search, in fixed blocks
   const std::size_t nblocks = (n + kBlock - 1) / kBlock;
   block_partners_.resize(nblocks);
   block_walls_.resize(nblocks);
   begin_.assign(n + 1, 0);
   wbegin_.assign(n + 1, 0);
-
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t blk = 0; blk < nblocks; ++blk) {
     auto& out = block_partners_[blk];
     auto& wout = block_walls_[blk];
     out.clear();
     wout.clear();
-    std::array<std::uint64_t, 27> bl{};
     std::vector<Index> scratch;
     const std::size_t i_end = std::min(n, (blk + 1) * kBlock);
     for (std::size_t i = blk * kBlock; i < i_end; ++i) {
       if (ps.removed(static_cast<Index>(i))) continue;
       const std::size_t first = out.size();
-      const Vec3 xi = x[i];
-      const double ri = r[i];
-      const int Li = static_cast<int>(level_of_[i]);
-      for (int L = Li; L < nlev; ++L) {
-        const Level& l = lev[L];
-        if (l.count == 0) continue;
-        // reach <= cell edge, so the candidates lie within one cell of i's own cell; the
-        // clamp keeps rounding at an exact cell boundary from widening the range to 4 cells
-        const double reach = ri + l.rmax + skin;
-        auto span = [&](double v, double o, std::int64_t& a, std::int64_t& b) {
-          const std::int64_t c = cell_of(v, o, l.cell);
-          a = std::max(c - 1, cell_of(v - reach, o, l.cell));
-          b = std::min(c + 1, cell_of(v + reach, o, l.cell));
-        };
-        std::int64_t x0, x1, y0, y1, z0, z1;
-        span(xi.x, lo.x, x0, x1);
-        span(xi.y, lo.y, y0, y1);
-        span(xi.z, lo.z, z0, z1);
-        std::size_t nb = 0;
-        for (std::int64_t cz = z0; cz <= z1; ++cz)
-          for (std::int64_t cy = y0; cy <= y1; ++cy)
-            for (std::int64_t cx = x0; cx <= x1; ++cx) bl[nb++] = l.offset + cell_hash(cx, cy, cz, l.mask);
-        // hashed cells may collide; visit each bucket once
-        std::sort(bl.begin(), bl.begin() + nb);
-        nb = static_cast<std::size_t>(std::unique(bl.begin(), bl.begin() + nb) - bl.begin());
-        for (std::size_t q = 0; q < nb; ++q) {
-          for (Index s = cell_start_[bl[q]]; s < cell_start_[bl[q] + 1]; ++s) {
-            const Index j = cell_items_[s];
-            if (L == Li && j <= i) continue;
-            const double cut = ri + r[j] + skin;
-            if (norm2(x[j] - xi) < cut * cut) out.push_back(j);
-          }
-        }
-      }
+      pair_candidates(i, ps, g, skin, level_of_, cell_start_, cell_items_, out);
       std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
       begin_[i + 1] = static_cast<Index>(out.size() - first);
       const std::size_t wfirst = wout.size();
-      find_walls(xi, ri, 0.0, walls, index, scratch, wout);
+      find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, scratch, wout);
       wbegin_[i + 1] = static_cast<Index>(wout.size() - wfirst);
     }
   }
+  gather_pair_blocks(n);
+  gather_wall_blocks(n, walls);
+}
+
+void NeighborList::gather_pair_blocks(std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     begin_[i + 1] += begin_[i];
     wbegin_[i + 1] += wbegin_[i];
   }
   partner_.resize(begin_[n]);
+  const std::size_t nblocks = (n + kBlock - 1) / kBlock;
 #pragma omp parallel for schedule(static)
   for (std::size_t blk = 0; blk < nblocks; ++blk)
     std::copy(block_partners_[blk].begin(), block_partners_[blk].end(), partner_.begin() + begin_[blk * kBlock]);
-  gather_wall_blocks(n, walls);
 }
 
 void NeighborList::gather_wall_blocks(std::size_t n, std::span<const WallElement> walls) {

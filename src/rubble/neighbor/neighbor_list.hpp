@@ -136,11 +136,16 @@ private:
   void keep_active_history();
   /// Appends particle i's wall contacts that hold history to the old_w* arrays.
   void keep_wall_entries(std::size_t i, bool epsd);
+  /// The pair and wall candidates of every particle (CSR begin_/partner_, wbegin_/welem_/wid_)
+  /// from a multi-level hashed grid, searched in fixed blocks of particles.
   void find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index);
   /// Appends the wall candidates of particle i (reach r + skin + extra) to out.
   void find_walls(Vec3 x, double r, double extra, std::span<const WallElement> walls, const WallIndex& index,
                   std::vector<Index>& scratch, std::vector<Index>& out) const;
   void carry_wall_history(std::size_t n);
+  /// begin_ and wbegin_ from per-particle counts to offsets, and partner_ from the per-block
+  /// partners at those offsets.
+  void gather_pair_blocks(std::size_t n);
   /// welem_ and wid_ from the per-block wall candidates, at the offsets of wbegin_.
   void gather_wall_blocks(std::size_t n, std::span<const WallElement> walls);
   void carry_history(std::span<const Index> new_to_old, const ParticleStore& ps,

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -710,10 +711,22 @@ void ScenarioRun::write_final_particles() const {
   write_file_atomic(path("final.xyz"), t);
 }
 
-void ScenarioRun::write_final(double wall_s, bool completed, double particle_steps) {
-  using nlohmann::json;
-  // feed PSD from what was fed (class size, fed mass) plus the initial particles
+/// Diameters and masses of the feed, the product and what is in the system at the end.
+struct ScenarioRun::FinalSizes {
   std::vector<double> fd, fm, pd, pm, sd, smass;
+};
+
+/// The sieves over every size of FinalSizes and the three mass PSDs on them (none where a
+/// sample is empty or has no mass).
+struct ScenarioRun::FinalPsds {
+  std::vector<double> sieves;
+  std::optional<analysis::Psd> feed, product, system;
+};
+
+ScenarioRun::FinalSizes ScenarioRun::final_sizes() const {
+  FinalSizes z;
+  auto& [fd, fm, pd, pm, sd, smass] = z;
+  // feed PSD from what was fed (class size, fed mass) plus the initial particles
   for (const auto& f : feeders_) {
     const std::size_t nl = f.spec().lithology.size();
     for (std::size_t c = 0; c < f.spec().size_classes.size(); ++c)
@@ -749,13 +762,133 @@ void ScenarioRun::write_final(double wall_s, bool completed, double particle_ste
       fm.push_back(r.mass);
     }
   }
+  return z;
+}
+
+ScenarioRun::FinalPsds ScenarioRun::final_psds(const FinalSizes& z, double sieve_anchor) {
   double dmin = 0, dmax = 0;
-  for (const auto* v : {&fd, &pd, &sd})
+  for (const auto* v : {&z.fd, &z.pd, &z.sd})
     for (double d : *v) {
       dmin = dmin == 0 ? d : std::min(dmin, d);
       dmax = std::max(dmax, d);
     }
-  json summary;
+  FinalPsds out;
+  if (dmax > 0) out.sieves = analysis::sqrt2_sieve_series(dmin, dmax, sieve_anchor);
+  auto psd_of = [&](const std::vector<double>& d, const std::vector<double>& m) -> std::optional<analysis::Psd> {
+    if (d.empty() || std::accumulate(m.begin(), m.end(), 0.0) <= 0) return std::nullopt;
+    return analysis::mass_psd(d, m, out.sieves);
+  };
+  out.feed = psd_of(z.fd, z.fm);
+  out.product = psd_of(z.pd, z.pm);
+  out.system = psd_of(z.sd, z.smass);
+  return out;
+}
+
+namespace {
+
+/// d50 and d80 of a PSD (null without one).
+nlohmann::json passing_sizes(const std::optional<analysis::Psd>& p) {
+  if (!p) return nullptr;
+  return {{"d50_m", analysis::passing_size(*p, 0.5)}, {"d80_m", analysis::passing_size(*p, 0.8)}};
+}
+
+} // namespace
+
+nlohmann::json ScenarioRun::mass_balance_json() const {
+  const double fed = std::accumulate(feeders_.begin(), feeders_.end(), 0.0,
+                                     [](double a, const Feeder& f) { return a + f.fed_mass(); });
+  const double sys = mass_in_system();
+  nlohmann::json sinks = nlohmann::json::object();
+  for (std::size_t k = 0; k < sc_.sinks.size(); ++k) sinks[sc_.sinks[k].name] = sink_mass_[k];
+  const double sinks_total = std::accumulate(sink_mass_.begin(), sink_mass_.end(), 0.0);
+  return {{"initial", initial_mass_},
+          {"fed", fed},
+          {"in_system", sys},
+          {"through_sinks", sinks_total},
+          {"sinks", sinks},
+          {"left_domain", lost_mass_},
+          {"fines", breakage_ ? breakage_->totals().fines_mass : 0.0},
+          {"error", initial_mass_ + fed - (sys + sinks_total + lost_mass_ +
+                                           (breakage_ ? breakage_->totals().fines_mass : 0.0))}};
+}
+
+nlohmann::json ScenarioRun::breakage_json(double wall_s) const {
+  const BreakageTotals& b = breakage_->totals();
+  nlohmann::json j = {{"breakage_events", b.breakage_events}, {"damage_events", b.damage_events},
+                      {"progeny", b.progeny}, {"fines_mass_kg", b.fines_mass},
+                      {"breakage_energy_J", b.breakage_energy}};
+  // cost of the model in this process's loop (like wall_time_s, after a restart only the
+  // continued part): the hook with its replacements, and the list rebuilds they cause
+  const BreakageTiming& bt = breakage_->timing();
+  j["hook_time_s"] = bt.hook_s;
+  j["rebuild_after_breakage_s"] = rebuild_after_breakage_s_;
+  j["share_of_step_time"] = wall_s > 0 ? (bt.hook_s + rebuild_after_breakage_s_) / wall_s : 0.0;
+  j["steps_with_replacement"] = bt.steps_with_replacement;
+  nlohmann::json gens = nlohmann::json::array();
+  const auto& bg = breakage_->events_by_generation();
+  for (std::size_t g = 0; g < bg.size(); ++g) gens.push_back({{"generation", g}, {"events", bg[g]}});
+  j["by_generation"] = gens;
+  j["rebreak_after_s"] = sc_.breakage.rebreak_after;
+  return j;
+}
+
+void ScenarioRun::add_size_summary(nlohmann::json& summary, const FinalPsds& psd) const {
+  summary["feed"] = passing_sizes(psd.feed);
+  summary["product"] = passing_sizes(psd.product);
+  summary["in_system"] = passing_sizes(psd.system);
+  if (psd.feed && psd.product) {
+    const auto fr = analysis::fragmentation(*psd.feed, *psd.product);
+    summary["fragmentation_degree"] = {{"D50/d50", fr.degree50}, {"D80/d80", fr.degree80}};
+  } else {
+    summary["fragmentation_degree"] = nullptr;
+  }
+}
+
+void ScenarioRun::add_stabilisation_summary(nlohmann::json& summary) const {
+  std::vector<double> tt, mm;
+  for (const auto& r : rows_) {
+    tt.push_back(r.time);
+    mm.push_back(r.mass_system);
+  }
+  std::optional<double> stab;
+  if (tt.size() >= 2) stab = analysis::stabilisation_time(tt, mm, sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
+  summary["stabilisation_time_s"] = stab ? nlohmann::json(*stab) : nlohmann::json(nullptr);
+  summary["stabilisation_criterion"] = fmt::format("first measurement (every {} s) followed by {} lower ones",
+                                                   sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
+}
+
+void ScenarioRun::add_performance_summary(nlohmann::json& summary, double wall_s, double particle_steps) const {
+  summary["wall_time_s"] = wall_s;
+  summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
+  summary["threads"] = opt_.threads;
+  nlohmann::json ray = nlohmann::json::array();
+  for (const auto& r : sim_->rayleigh()) ray.push_back({{"material", r.material}, {"r_min_m", r.r_min}, {"rayleigh_time_s", r.t_rayleigh}});
+  summary["rayleigh"] = ray;
+}
+
+nlohmann::json ScenarioRun::energy_json() const {
+  const TimeseriesRow& a = rows_.front();
+  const TimeseriesRow& b = rows_.back();
+  return {{"drive_work", b.drive - a.drive},
+          {"dissipated_in_contacts", b.dissipated - a.dissipated},
+          {"kinetic_end", b.kinetic},
+          {"elastic_end", b.elastic},
+          {"breakage", b.breakage_energy}};
+}
+
+nlohmann::json ScenarioRun::parts_json() const {
+  std::vector<std::vector<double>> samples;
+  const std::size_t pc = rows_.empty() ? 0 : part_rows_.size() / rows_.size();
+  for (std::size_t q = 0; q < rows_.size(); ++q)
+    samples.emplace_back(part_rows_.begin() + static_cast<std::ptrdiff_t>(q * pc),
+                         part_rows_.begin() + static_cast<std::ptrdiff_t>((q + 1) * pc));
+  return parts_summary(*sim_, samples);
+}
+
+nlohmann::json ScenarioRun::summary_json(double wall_s, bool completed, double particle_steps,
+                                         const FinalPsds& psd) const {
+  nlohmann::json summary;
+  const ParticleStore& ps = sim_->particles();
   summary["scenario"] = sc_.name;
   summary["file"] = sc_.file;
   summary["completed"] = completed;
@@ -764,100 +897,30 @@ void ScenarioRun::write_final(double wall_s, bool completed, double particle_ste
   summary["steps"] = sim_->steps();
   summary["time_step_s"] = sc_.dt;
   summary["particles"] = ps.size() - ps.removed_count();
-  const double fed = std::accumulate(feeders_.begin(), feeders_.end(), 0.0,
-                                     [](double a, const Feeder& f) { return a + f.fed_mass(); });
-  const double sys = mass_in_system();
-  json sinks = json::object();
-  for (std::size_t k = 0; k < sc_.sinks.size(); ++k) sinks[sc_.sinks[k].name] = sink_mass_[k];
-  const double sinks_total = std::accumulate(sink_mass_.begin(), sink_mass_.end(), 0.0);
-  summary["mass_balance_kg"] = {{"initial", initial_mass_},
-                                {"fed", fed},
-                                {"in_system", sys},
-                                {"through_sinks", sinks_total},
-                                {"sinks", sinks},
-                                {"left_domain", lost_mass_},
-                                {"fines", breakage_ ? breakage_->totals().fines_mass : 0.0},
-                                {"error", initial_mass_ + fed - (sys + sinks_total + lost_mass_ +
-                                                                 (breakage_ ? breakage_->totals().fines_mass : 0.0))}};
-  if (breakage_) {
-    const BreakageTotals& b = breakage_->totals();
-    summary["breakage"] = {{"breakage_events", b.breakage_events}, {"damage_events", b.damage_events},
-                           {"progeny", b.progeny}, {"fines_mass_kg", b.fines_mass},
-                           {"breakage_energy_J", b.breakage_energy}};
-    // cost of the model in this process's loop (like wall_time_s, after a restart only the
-    // continued part): the hook with its replacements, and the list rebuilds they cause
-    const BreakageTiming& bt = breakage_->timing();
-    summary["breakage"]["hook_time_s"] = bt.hook_s;
-    summary["breakage"]["rebuild_after_breakage_s"] = rebuild_after_breakage_s_;
-    summary["breakage"]["share_of_step_time"] =
-        wall_s > 0 ? (bt.hook_s + rebuild_after_breakage_s_) / wall_s : 0.0;
-    summary["breakage"]["steps_with_replacement"] = bt.steps_with_replacement;
-    json gens = json::array();
-    const auto& bg = breakage_->events_by_generation();
-    for (std::size_t g = 0; g < bg.size(); ++g) gens.push_back({{"generation", g}, {"events", bg[g]}});
-    summary["breakage"]["by_generation"] = gens;
-    summary["breakage"]["rebreak_after_s"] = sc_.breakage.rebreak_after;
-  }
-  std::vector<double> sieves;
-  if (dmax > 0) sieves = analysis::sqrt2_sieve_series(dmin, dmax, sc_.analysis.sieve_anchor);
-  auto psd_of = [&](const std::vector<double>& d, const std::vector<double>& m) -> std::optional<analysis::Psd> {
-    if (d.empty() || std::accumulate(m.begin(), m.end(), 0.0) <= 0) return std::nullopt;
-    return analysis::mass_psd(d, m, sieves);
-  };
-  const auto feed_psd = psd_of(fd, fm), prod_psd = psd_of(pd, pm), sys_psd = psd_of(sd, smass);
-  auto sizes = [&](const std::optional<analysis::Psd>& p) -> json {
-    if (!p) return nullptr;
-    return {{"d50_m", analysis::passing_size(*p, 0.5)}, {"d80_m", analysis::passing_size(*p, 0.8)}};
-  };
-  summary["feed"] = sizes(feed_psd);
-  summary["product"] = sizes(prod_psd);
-  summary["in_system"] = sizes(sys_psd);
-  if (feed_psd && prod_psd) {
-    const auto fr = analysis::fragmentation(*feed_psd, *prod_psd);
-    summary["fragmentation_degree"] = {{"D50/d50", fr.degree50}, {"D80/d80", fr.degree80}};
-  } else {
-    summary["fragmentation_degree"] = nullptr;
-  }
-  std::vector<double> tt, mm;
-  for (const auto& r : rows_) {
-    tt.push_back(r.time);
-    mm.push_back(r.mass_system);
-  }
-  std::optional<double> stab;
-  if (tt.size() >= 2) stab = analysis::stabilisation_time(tt, mm, sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
-  summary["stabilisation_time_s"] = stab ? json(*stab) : json(nullptr);
-  summary["stabilisation_criterion"] = fmt::format("first measurement (every {} s) followed by {} lower ones",
-                                                   sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
+  summary["mass_balance_kg"] = mass_balance_json();
+  if (breakage_) summary["breakage"] = breakage_json(wall_s);
+  add_size_summary(summary, psd);
+  add_stabilisation_summary(summary);
   if (measure_) summary["measurements"] = measure_->summary(*sim_);
-  summary["wall_time_s"] = wall_s;
-  summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
-  summary["threads"] = opt_.threads;
-  json ray = json::array();
-  for (const auto& r : sim_->rayleigh()) ray.push_back({{"material", r.material}, {"r_min_m", r.r_min}, {"rayleigh_time_s", r.t_rayleigh}});
-  summary["rayleigh"] = ray;
-  if (!rows_.empty()) {
-    const TimeseriesRow& a = rows_.front();
-    const TimeseriesRow& b = rows_.back();
-    summary["energy_J"] = {{"drive_work", b.drive - a.drive},
-                           {"dissipated_in_contacts", b.dissipated - a.dissipated},
-                           {"kinetic_end", b.kinetic},
-                           {"elastic_end", b.elastic},
-                           {"breakage", b.breakage_energy}};
-  }
-  {
-    std::vector<std::vector<double>> samples;
-    const std::size_t pc = rows_.empty() ? 0 : part_rows_.size() / rows_.size();
-    for (std::size_t q = 0; q < rows_.size(); ++q)
-      samples.emplace_back(part_rows_.begin() + static_cast<std::ptrdiff_t>(q * pc),
-                           part_rows_.begin() + static_cast<std::ptrdiff_t>((q + 1) * pc));
-    summary["parts"] = parts_summary(*sim_, samples);
-  }
-  // PSD table
+  add_performance_summary(summary, wall_s, particle_steps);
+  if (!rows_.empty()) summary["energy_J"] = energy_json();
+  summary["parts"] = parts_json();
+  return summary;
+}
+
+void ScenarioRun::write_psd_csv(const FinalPsds& psd) const {
   std::string csv = "sieve_m,feed_passing,product_passing,system_passing\n";
-  for (std::size_t k = 0; k < sieves.size(); ++k)
-    csv += fmt::format("{},{},{},{}\n", csv_num(sieves[k]), feed_psd ? csv_num(feed_psd->passing[k]) : "",
-                       prod_psd ? csv_num(prod_psd->passing[k]) : "", sys_psd ? csv_num(sys_psd->passing[k]) : "");
+  for (std::size_t k = 0; k < psd.sieves.size(); ++k)
+    csv += fmt::format("{},{},{},{}\n", csv_num(psd.sieves[k]), psd.feed ? csv_num(psd.feed->passing[k]) : "",
+                       psd.product ? csv_num(psd.product->passing[k]) : "",
+                       psd.system ? csv_num(psd.system->passing[k]) : "");
   write_file_atomic(path("psd.csv"), csv);
+}
+
+void ScenarioRun::write_final(double wall_s, bool completed, double particle_steps) {
+  const FinalPsds psd = final_psds(final_sizes(), sc_.analysis.sieve_anchor);
+  const nlohmann::json summary = summary_json(wall_s, completed, particle_steps, psd);
+  write_psd_csv(psd);
   write_file_atomic(path("summary.json"), summary.dump(2) + "\n");
 }
 

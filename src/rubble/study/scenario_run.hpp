@@ -99,7 +99,23 @@ private:
   void write_tables() const;
   void write_checkpoint() const;
   void read_checkpoint(const std::string& path);
+  // the end of a run: psd.csv and summary.json
+  struct FinalSizes;
+  struct FinalPsds;
   void write_final(double wall_s, bool completed, double particle_steps);
+  [[nodiscard]] FinalSizes final_sizes() const;
+  /// The sqrt(2) sieve series over every size of `z` and the three PSDs on it.
+  [[nodiscard]] static FinalPsds final_psds(const FinalSizes& z, double sieve_anchor);
+  [[nodiscard]] nlohmann::json summary_json(double wall_s, bool completed, double particle_steps,
+                                            const FinalPsds& psd) const;
+  [[nodiscard]] nlohmann::json mass_balance_json() const;
+  [[nodiscard]] nlohmann::json breakage_json(double wall_s) const; ///< with breakage only
+  void add_size_summary(nlohmann::json& summary, const FinalPsds& psd) const;
+  void add_stabilisation_summary(nlohmann::json& summary) const;
+  void add_performance_summary(nlohmann::json& summary, double wall_s, double particle_steps) const;
+  [[nodiscard]] nlohmann::json energy_json() const; ///< with at least one row only
+  [[nodiscard]] nlohmann::json parts_json() const;
+  void write_psd_csv(const FinalPsds& psd) const;
   void write_final_particles() const;
   [[nodiscard]] double mass_in_system() const;
   [[nodiscard]] std::string path(const std::string& name) const;
