@@ -10,7 +10,7 @@
 
 #include "rubble/core/error.hpp"
 #include "rubble/io/atomic_file.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 
 namespace rubble {
 
@@ -357,60 +357,34 @@ void Measurements::write_files(const std::string& dir) const {
   }
 }
 
-void Measurements::save(BinaryWriter& w) const {
-  w.put(time_);
-  w.put_vec(last_);
+template <class Archive> void Measurements::serialize(Archive& ar) {
+  ar(time_);
+  ar.vec(last_);
   for (std::size_t k = 0; k < specs_.size(); ++k) {
-    w.put_vec(series_t_[k]);
-    w.put_vec(series_m_[k]);
-    const Rebound& rb = rebound_[k];
-    w.put_vec(rb.id);
-    for (const auto* v : {&rb.x0, &rb.xc, &rb.vin, &rb.xlo, &rb.xap, &rb.vlo}) w.put_vec(*v);
-    w.put_vec(rb.phase);
-    const Onset& on = onset_[k];
-    w.put(static_cast<std::uint8_t>(on.started));
-    w.put(static_cast<std::uint8_t>(on.found));
-    w.put(on.time);
-    w.put(on.angle);
-    w.put(on.ratio);
-    w.put_vec(on.id);
-    w.put_vec(on.ref);
-    const Piston& p = piston_[k];
-    w.put(p.d0);
-    w.put(static_cast<std::uint8_t>(p.have_d0));
-    w.put_vec(p.t);
-    w.put_vec(p.disp);
-    w.put_vec(p.force);
+    ar.vec(series_t_[k]);
+    ar.vec(series_m_[k]);
+    Rebound& rb = rebound_[k];
+    ar.vec(rb.id);
+    for (auto* v : {&rb.x0, &rb.xc, &rb.vin, &rb.xlo, &rb.xap, &rb.vlo}) ar.vec(*v);
+    ar.vec(rb.phase);
+    if constexpr (Archive::reading) rb.slot.clear();
+    Onset& on = onset_[k];
+    ar.template as<std::uint8_t>(on.started);
+    ar.template as<std::uint8_t>(on.found);
+    ar(on.time, on.angle, on.ratio);
+    ar.vec(on.id);
+    ar.vec(on.ref);
+    if constexpr (Archive::reading) on.slot.clear();
+    Piston& p = piston_[k];
+    ar(p.d0);
+    ar.template as<std::uint8_t>(p.have_d0);
+    ar.vec(p.t);
+    ar.vec(p.disp);
+    ar.vec(p.force);
   }
 }
 
-void Measurements::load(BinaryReader& r) {
-  time_ = r.get<double>();
-  last_ = r.get_vec<double>();
-  for (std::size_t k = 0; k < specs_.size(); ++k) {
-    series_t_[k] = r.get_vec<double>();
-    series_m_[k] = r.get_vec<double>();
-    Rebound& rb = rebound_[k];
-    rb.id = r.get_vec<std::uint64_t>();
-    for (auto* v : {&rb.x0, &rb.xc, &rb.vin, &rb.xlo, &rb.xap, &rb.vlo}) *v = r.get_vec<Vec3>();
-    rb.phase = r.get_vec<std::int32_t>();
-    rb.slot.clear();
-    Onset& on = onset_[k];
-    on.started = r.get<std::uint8_t>() != 0;
-    on.found = r.get<std::uint8_t>() != 0;
-    on.time = r.get<double>();
-    on.angle = r.get<double>();
-    on.ratio = r.get<double>();
-    on.id = r.get_vec<std::uint64_t>();
-    on.ref = r.get_vec<Vec3>();
-    on.slot.clear();
-    Piston& p = piston_[k];
-    p.d0 = r.get<Vec3>();
-    p.have_d0 = r.get<std::uint8_t>() != 0;
-    p.t = r.get_vec<double>();
-    p.disp = r.get_vec<double>();
-    p.force = r.get_vec<double>();
-  }
-}
+template void Measurements::serialize(Writer&);
+template void Measurements::serialize(Reader&);
 
 } // namespace rubble

@@ -36,9 +36,6 @@
 
 namespace rubble {
 
-class BinaryWriter;
-class BinaryReader;
-
 class Measurements {
 public:
   /// Throws InputError when a named part is not a part of the simulation.
@@ -54,8 +51,9 @@ public:
   [[nodiscard]] nlohmann::json summary(const Simulation& sim) const;
   /// `<name>.csv` of every piston, atomically.
   void write_files(const std::string& dir) const;
-  void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  /// Checkpoints (rubble/io/archive.hpp): the series and the trackers' state of every entry.
+  /// Instantiated for Writer and Reader.
+  template <class Archive> void serialize(Archive& ar);
 
 private:
   struct Rebound {

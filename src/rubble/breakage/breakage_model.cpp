@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "rubble/core/random.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 
 namespace rubble {
 
@@ -147,24 +147,24 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
   return breaking.size();
 }
 
-void TavaresBreakage::save(BinaryWriter& w) const {
-  w.put(totals_);
-  w.put_vec(events_);
-  ledger_.save(w);
-  w.put_vec(by_generation_);
+template <class Archive> void TavaresBreakage::serialize(Archive& ar) {
+  // raw structs: no padding may reach the file
+  static_assert(kNoPadding<BreakageTotals, std::uint64_t, std::uint64_t, std::uint64_t, double, double>);
+  static_assert(kNoPadding<BreakageEvent, double, ParticleId, MaterialId, std::uint32_t, double, double, double, double,
+                           std::uint32_t, std::uint32_t, double>);
+  ar(totals_);
+  ar.vec(events_);
+  ledger_.serialize(ar);
+  ar.vec(by_generation_);
 }
+
+template void TavaresBreakage::serialize(Writer&);
+template void TavaresBreakage::serialize(Reader&);
 
 void TavaresBreakage::add_feed_fines(double diameter, double mass) {
   if (!(mass > 0)) return;
   ledger_.add_at(diameter, mass);
   totals_.fines_mass += mass;
-}
-
-void TavaresBreakage::load(BinaryReader& r) {
-  totals_ = r.get<BreakageTotals>();
-  events_ = r.get_vec<BreakageEvent>();
-  ledger_.load(r);
-  by_generation_ = r.get_vec<std::uint64_t>();
 }
 
 } // namespace rubble

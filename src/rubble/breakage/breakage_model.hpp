@@ -31,9 +31,6 @@
 
 namespace rubble {
 
-class BinaryWriter;
-class BinaryReader;
-
 struct BreakageSettings {
   std::vector<std::optional<breakage::TavaresParams>> per_material; ///< by MaterialId; empty: unbreakable
   double min_fragment = 0;     ///< smallest resolved fragment [m]; 0: each material's d_min
@@ -94,8 +91,9 @@ public:
   /// Feed below the resolved size goes straight to the ledger at its class size, mass exact.
   void add_feed_fines(double diameter, double mass);
   [[nodiscard]] const BreakageTiming& timing() const { return timing_; }
-  void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  /// Checkpoints (rubble/io/archive.hpp): totals, event log, fines ledger, events by
+  /// generation. Instantiated for Writer and Reader.
+  template <class Archive> void serialize(Archive& ar);
 
   // state field indices in the particle store
   std::size_t f_fracture = 0, f_fracture0 = 0, f_damage = 0, f_generation = 0, f_peak = 0, f_family = 0,

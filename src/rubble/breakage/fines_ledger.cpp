@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "rubble/core/error.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 
 namespace rubble {
 
@@ -65,27 +65,35 @@ std::vector<std::pair<double, double>> FinesLedger::bins() const {
   return out;
 }
 
-void FinesLedger::save(BinaryWriter& w) const {
-  w.put(anchor_);
-  w.put(total_);
+template <class Archive> void FinesLedger::serialize(Archive& ar) {
+  ar(anchor_, total_);
   std::vector<std::int64_t> keys;
   std::vector<double> vals;
-  for (const auto& [k, m] : mass_) {
-    keys.push_back(k);
-    vals.push_back(m);
+  if constexpr (!Archive::reading)
+    for (const auto& [k, m] : mass_) {
+      keys.push_back(k);
+      vals.push_back(m);
+    }
+  ar.vec(keys);
+  ar.vec(vals);
+  if constexpr (Archive::reading) {
+    if (keys.size() != vals.size()) throw InputError("checkpoint: fines ledger sizes differ");
+    mass_.clear();
+    for (std::size_t i = 0; i < keys.size(); ++i) mass_[static_cast<int>(keys[i])] = vals[i];
   }
-  w.put_vec(keys);
-  w.put_vec(vals);
+}
+
+template void FinesLedger::serialize(Writer&);
+template void FinesLedger::serialize(Reader&);
+
+void FinesLedger::save(BinaryWriter& w) const {
+  Writer ar(w);
+  const_cast<FinesLedger*>(this)->serialize(ar); // a Writer only reads
 }
 
 void FinesLedger::load(BinaryReader& r) {
-  anchor_ = r.get<double>();
-  total_ = r.get<double>();
-  const auto keys = r.get_vec<std::int64_t>();
-  const auto vals = r.get_vec<double>();
-  if (keys.size() != vals.size()) throw InputError("checkpoint: fines ledger sizes differ");
-  mass_.clear();
-  for (std::size_t i = 0; i < keys.size(); ++i) mass_[static_cast<int>(keys[i])] = vals[i];
+  Reader ar(r);
+  serialize(ar);
 }
 
 } // namespace rubble

@@ -52,6 +52,8 @@ public:
   [[nodiscard]] int bin_of(double d) const;
   [[nodiscard]] double edge(int k) const;
 
+  /// Checkpoints (rubble/io/archive.hpp): the anchor, the total and the bins as two arrays.
+  template <class Archive> void serialize(Archive& ar);
   void save(BinaryWriter& w) const;
   void load(BinaryReader& r);
 

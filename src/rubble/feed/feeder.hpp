@@ -32,6 +32,12 @@ struct FeederState {
   std::uint64_t short_events = 0; ///< events at which the region could not take what was owed
 };
 
+/// Checkpoints (rubble/io/archive.hpp).
+template <class Archive> void serialize(Archive& ar, FeederState& s) {
+  ar.vec(s.fed_mass);
+  ar(s.attempts, s.placed, s.next_event, s.short_events);
+}
+
 /// Feed mass below the resolved size, handed to the fines ledger instead of being placed.
 struct FeedFines {
   double diameter = 0; ///< the class size [m]

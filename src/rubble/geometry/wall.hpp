@@ -38,6 +38,14 @@ struct WallElement {
   Vec3 b, c;     ///< triangle: vertices b and c
 };
 
+/// What a checkpoint keeps of a wall element (rubble/io/archive.hpp), field by field (the
+/// struct has padding bytes, which must not reach the file); the part and the adjacency come
+/// from the scenario.
+template <class Archive> void serialize(Archive& ar, WallElement& e) {
+  ar.template as<std::uint8_t>(e.kind);
+  ar(e.material, e.id, e.group, e.point, e.normal, e.b, e.c);
+}
+
 /// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
 /// `which` gives the vertex (0 a, 1 b, 2 c) or the edge (0 ab, 1 bc, 2 ca) for those features.
 RUBBLE_HD Vec3 closest_point_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c, Feature& f, int& which) {

@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "rubble/core/error.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 
 namespace rubble {
 
@@ -118,59 +118,51 @@ std::size_t ParticleStore::state_field(const std::string& name) const {
   throw InputError(fmt::format("no particle state field '{}'", name));
 }
 
-void ParticleStore::save(BinaryWriter& w) const {
-  w.put_vec(x_);
-  w.put_vec(v_);
-  w.put_vec(w_);
-  w.put_vec(f_);
-  w.put_vec(t_);
-  w.put_vec(r_);
-  w.put_vec(m_);
-  w.put_vec(inv_m_);
-  w.put_vec(inv_i_);
-  w.put_vec(mat_);
-  w.put_vec(id_);
-  w.put_vec(removed_);
-  w.put<std::uint64_t>(state_.size());
-  for (std::size_t k = 0; k < state_.size(); ++k) {
-    w.put_str(state_names_[k]);
-    w.put(state_fill_[k]);
-    w.put_vec(state_[k]);
+template <class Archive> void ParticleStore::serialize(Archive& ar) {
+  ar.vec(x_);
+  ar.vec(v_);
+  ar.vec(w_);
+  ar.vec(f_);
+  ar.vec(t_);
+  ar.vec(r_);
+  ar.vec(m_);
+  ar.vec(inv_m_);
+  ar.vec(inv_i_);
+  ar.vec(mat_);
+  ar.vec(id_);
+  ar.vec(removed_);
+  const std::size_t n = id_.size();
+  if constexpr (Archive::reading)
+    for (const std::size_t sz : {x_.size(), v_.size(), w_.size(), f_.size(), t_.size(), r_.size(), m_.size(),
+                                 inv_m_.size(), inv_i_.size(), mat_.size(), removed_.size()})
+      if (sz != n) ar.fail("particle arrays of different lengths");
+  const std::uint64_t ns = ar.count(state_.size());
+  if constexpr (Archive::reading) {
+    state_.clear();
+    state_names_.clear();
+    state_fill_.clear();
   }
-  w.put(next_id_);
+  for (std::size_t k = 0; k < ns; ++k) {
+    if constexpr (Archive::reading) { // grown one by one: a bad count fails as truncated
+      state_names_.emplace_back();
+      state_fill_.push_back(0.0);
+      state_.emplace_back();
+    }
+    ar.str(state_names_[k]);
+    ar(state_fill_[k]);
+    ar.vec(state_[k]);
+    if constexpr (Archive::reading)
+      if (state_[k].size() != n) ar.fail("state field of wrong length");
+  }
+  ar(next_id_);
+  if constexpr (Archive::reading) {
+    n_removed_ = 0;
+    for (auto c : removed_) n_removed_ += c;
+  }
 }
 
-void ParticleStore::load(BinaryReader& r) {
-  x_ = r.get_vec<Vec3>();
-  v_ = r.get_vec<Vec3>();
-  w_ = r.get_vec<Vec3>();
-  f_ = r.get_vec<Vec3>();
-  t_ = r.get_vec<Vec3>();
-  r_ = r.get_vec<double>();
-  m_ = r.get_vec<double>();
-  inv_m_ = r.get_vec<double>();
-  inv_i_ = r.get_vec<double>();
-  mat_ = r.get_vec<MaterialId>();
-  id_ = r.get_vec<ParticleId>();
-  removed_ = r.get_vec<unsigned char>();
-  const std::size_t n = id_.size();
-  for (const std::size_t sz : {x_.size(), v_.size(), w_.size(), f_.size(), t_.size(), r_.size(), m_.size(),
-                               inv_m_.size(), inv_i_.size(), mat_.size(), removed_.size()})
-    if (sz != n) r.fail("particle arrays of different lengths");
-  const auto ns = r.get<std::uint64_t>();
-  state_.clear();
-  state_names_.clear();
-  state_fill_.clear();
-  for (std::uint64_t k = 0; k < ns; ++k) {
-    state_names_.push_back(r.get_str());
-    state_fill_.push_back(r.get<double>());
-    state_.push_back(r.get_vec<double>());
-    if (state_.back().size() != n) r.fail("state field of wrong length");
-  }
-  next_id_ = r.get<ParticleId>();
-  n_removed_ = 0;
-  for (auto c : removed_) n_removed_ += c;
-}
+template void ParticleStore::serialize(Writer&);
+template void ParticleStore::serialize(Reader&);
 
 std::size_t ParticleStore::bytes() const {
   std::size_t b = 5 * x_.capacity() * sizeof(Vec3) + 4 * r_.capacity() * sizeof(double) +

@@ -26,15 +26,11 @@ struct ParticleInit {
   ParticleId id = 0;             ///< 0: the store assigns the next free id
 };
 
-class BinaryWriter;
-class BinaryReader;
-
 class ParticleStore {
 public:
-  /// Writes every array bit for bit (checkpoints).
-  void save(BinaryWriter& w) const;
-  /// Replaces the whole store by what save() wrote.
-  void load(BinaryReader& r);
+  /// Every array bit for bit (checkpoints, rubble/io/archive.hpp); reading replaces the whole
+  /// store. Instantiated for Writer and Reader.
+  template <class Archive> void serialize(Archive& ar);
 
   /// Adds a particle at the end of the store. Validates radius > 0, finite values and a
   /// unique id. Returns the index it got.

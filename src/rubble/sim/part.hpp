@@ -49,11 +49,21 @@ struct Part {
   double mech_energy = 0; ///< hinged: kinetic + potential energy of the body [J]
 };
 
+/// What a checkpoint keeps of a part (rubble/io/archive.hpp): the hinge state, the measured
+/// values and the pose of the last wall build; the rest comes from the scenario and the laws.
+template <class Archive> void serialize(Archive& ar, Part& p) {
+  ar(p.theta, p.theta_dot, p.theta_ddot, p.pin_inertia, p.energy, p.mech_energy, p.force, p.torque, p.power);
+  for (double& a : p.at_build.rot.a) ar(a);
+  ar(p.at_build.d);
+}
+
 /// Per triangle, accumulated over the run (when wear is enabled).
 struct TriangleWear {
   double normal_energy = 0; ///< sum |F_n . v_n| dt [J] (EDEM "relative wear", normal)
   double shear_energy = 0;  ///< sum |F_t . v_t| dt [J] (tangential)
   double volume = 0;        ///< Archard: sum k |F_n| |v_t| dt [m^3]
 };
+
+template <class Archive> void serialize(Archive& ar, TriangleWear& t) { ar(t.normal_energy, t.shear_energy, t.volume); }
 
 } // namespace rubble

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "rubble/core/error.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 #include "rubble/sim/simulation.hpp"
 
 namespace rubble {
@@ -288,63 +288,28 @@ void Simulation::finish_parts_step(bool advance) {
   }
 }
 
-void Simulation::save_parts(BinaryWriter& w) const {
-  w.put<std::uint64_t>(parts_.size());
-  for (const Part& p : parts_) {
-    w.put(p.theta);
-    w.put(p.theta_dot);
-    w.put(p.theta_ddot);
-    w.put(p.pin_inertia);
-    w.put(p.energy);
-    w.put(p.mech_energy);
-    w.put(p.force);
-    w.put(p.torque);
-    w.put(p.power);
-    for (double a : p.at_build.rot.a) w.put(a);
-    w.put(p.at_build.d);
-  }
-  w.put(contact_work_);
-  w.put<std::uint8_t>(wear_on_ ? 1 : 0);
-  if (wear_on_) {
-    w.put<std::uint64_t>(wear_.size());
-    for (const auto& t : wear_) {
-      w.put(t.normal_energy);
-      w.put(t.shear_energy);
-      w.put(t.volume);
+template <class Archive> void Simulation::serialize_parts(Archive& ar) {
+  if (ar.count(parts_.size()) != parts_.size()) ar.fail("machine parts differ from the scenario's");
+  for (Part& p : parts_) serialize(ar, p);
+  // poses at the checkpoint's time; at_build keeps the rotation and offset only, which is all
+  // the rebuild criterion reads
+  if constexpr (Archive::reading) move_parts(time_);
+  ar(contact_work_);
+  bool wear = wear_on_;
+  ar.template as<std::uint8_t>(wear);
+  if constexpr (Archive::reading)
+    if (wear != wear_on_) ar.fail("wear output differs from the scenario's");
+  if (wear) {
+    const std::uint64_t n = ar.count(wear_.size());
+    if constexpr (Archive::reading) {
+      if (n != walls_.size()) ar.fail("wear table does not match the walls");
+      wear_.resize(n);
     }
+    for (auto& t : wear_) serialize(ar, t);
   }
 }
 
-void Simulation::load_parts(BinaryReader& r) {
-  if (r.get<std::uint64_t>() != parts_.size()) r.fail("machine parts differ from the scenario's");
-  for (Part& p : parts_) {
-    p.theta = r.get<double>();
-    p.theta_dot = r.get<double>();
-    p.theta_ddot = r.get<double>();
-    p.pin_inertia = r.get<double>();
-    p.energy = r.get<double>();
-    p.mech_energy = r.get<double>();
-    p.force = r.get<Vec3>();
-    p.torque = r.get<Vec3>();
-    p.power = r.get<double>();
-    for (double& a : p.at_build.rot.a) a = r.get<double>();
-    p.at_build.d = r.get<Vec3>();
-  }
-  // poses at the checkpoint's time; at_build keeps the rotation and offset only, which is all
-  // the rebuild criterion reads
-  move_parts(time_);
-  contact_work_ = r.get<double>();
-  const bool wear = r.get<std::uint8_t>() != 0;
-  if (wear != wear_on_) r.fail("wear output differs from the scenario's");
-  if (wear) {
-    wear_.resize(r.get<std::uint64_t>());
-    if (wear_.size() != walls_.size()) r.fail("wear table does not match the walls");
-    for (auto& t : wear_) {
-      t.normal_energy = r.get<double>();
-      t.shear_energy = r.get<double>();
-      t.volume = r.get<double>();
-    }
-  }
-}
+template void Simulation::serialize_parts(Writer&);
+template void Simulation::serialize_parts(Reader&);
 
 } // namespace rubble

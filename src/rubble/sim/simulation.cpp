@@ -8,7 +8,7 @@
 #include "rubble/contact/hertz_mindlin.hpp"
 #include "rubble/contact/sibling.hpp"
 #include "rubble/core/error.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 #include "rubble/sim/wall_contact.hpp"
 
 namespace rubble {
@@ -680,95 +680,93 @@ void Simulation::run(std::size_t nsteps, const std::function<void(std::size_t)>&
   }
 }
 
-void Simulation::save_state(BinaryWriter& w) const {
-  if (structure_changed_ || !ready_)
-    throw std::logic_error("save_state: particles were added or removed since the last step");
-  w.put(time_);
-  w.put<std::uint64_t>(steps_);
-  w.put(cfg_.skin);
-  ps_.save(w);
-  const std::size_t n = ps_.size();
-  std::vector<Vec3> x0(nl_.reference_positions(), nl_.reference_positions() + n);
-  w.put_vec(x0);
-  w.put<std::uint64_t>(nl_.stats().builds);
+template <class Archive> void Simulation::serialize_state(Archive& ar) {
+  constexpr bool reading = Archive::reading;
+  if constexpr (!reading)
+    if (structure_changed_ || !ready_)
+      throw std::logic_error("save_state: particles were added or removed since the last step");
+  ar(time_);
+  ar.template as<std::uint64_t>(steps_);
+  ar(cfg_.skin);
+  ps_.serialize(ar);
+  // the list: reference positions, build counter and every contact history by id
+  std::vector<Vec3> x0;
+  std::uint64_t builds = 0;
   std::vector<PairHistory> ph;
   std::vector<WallHistory> wh;
-  nl_.export_history(ps_, ph, wh);
-  w.put_vec(ph);
-  w.put_vec(wh);
-  // field by field: the struct has padding bytes, which must not reach the file
-  w.put<std::uint64_t>(walls_.size());
-  for (const auto& e : walls_) {
-    w.put(static_cast<std::uint8_t>(e.kind));
-    w.put(e.material);
-    w.put(e.id);
-    w.put(e.group);
-    w.put(e.point);
-    w.put(e.normal);
-    w.put(e.b);
-    w.put(e.c);
+  if constexpr (!reading) {
+    x0.assign(nl_.reference_positions(), nl_.reference_positions() + ps_.size());
+    builds = nl_.stats().builds;
+    nl_.export_history(ps_, ph, wh);
   }
-  save_parts(w);
-  std::vector<Index> counts, elems;
-  nl_.export_wall_list(counts, elems);
-  w.put_vec(counts);
-  w.put_vec(elems);
+  ar.vec(x0);
+  if constexpr (reading)
+    if (x0.size() != ps_.size()) ar.fail("list reference positions do not match the particles");
+  ar(builds);
+  static_assert(kNoPadding<PairHistory, ParticleId, ParticleId, Vec3, Vec3>); // raw structs: no padding
+  static_assert(kNoPadding<WallHistory, ParticleId, WallElementId, Vec3, Vec3>);
+  ar.vec(ph);
+  ar.vec(wh);
+  // the walls, field by field; reading checks them against the scenario's
+  const std::uint64_t nw = ar.count(walls_.size());
+  std::vector<WallElement> read;
+  if constexpr (reading) {
+    if (nw > 100000000) ar.fail("implausible wall count");
+    read.resize(nw);
+  }
+  for (auto& e : reading ? read : walls_) serialize(ar, e);
+  if constexpr (reading) {
+    if (read.size() != walls_.size()) ar.fail(fmt::format("{} walls in the checkpoint, {} in the scenario", read.size(), walls_.size()));
+    for (std::size_t k = 0; k < read.size(); ++k)
+      if (read[k].id != walls_[k].id || read[k].material != walls_[k].material) ar.fail("walls differ from the scenario's");
+    for (std::size_t k = 0; k < read.size(); ++k) { // adjacency and parts come from the scenario
+      read[k].part = walls_[k].part;
+      std::copy(std::begin(walls_[k].nbr), std::end(walls_[k].nbr), std::begin(read[k].nbr));
+      std::copy(std::begin(walls_[k].vtx), std::end(walls_[k].vtx), std::begin(read[k].vtx));
+    }
+    walls_ = std::move(read);
+  }
+  serialize_parts(ar);
+  std::vector<Index> wall_counts, wall_elems;
+  if constexpr (!reading) nl_.export_wall_list(wall_counts, wall_elems);
+  ar.vec(wall_counts);
+  ar.vec(wall_elems);
+  if constexpr (reading) {
+    // after the read: the materials, then the lists
+    for (std::size_t i = 0; i < ps_.size(); ++i)
+      if (ps_.material()[i] >= mats_.size()) ar.fail("particle material outside the material table");
+    rebuild_pair_table();
+    // the lists are rebuilt at the positions of the original last build, so they, the cross
+    // slots and the next rebuild time are exactly those of the run that wrote the checkpoint
+    nl_ = NeighborList(neighbor_config());
+    std::vector<Vec3> now(ps_.x(), ps_.x() + ps_.size());
+    std::copy(x0.begin(), x0.end(), ps_.x());
+    // the wall index at the cell size of the original run: only the pair lists are rebuilt
+    // here, the wall lists come from the checkpoint
+    ensure_wall_index();
+    try {
+      nl_.restore(ps_, walls_, wall_index_, builds, ph, wh, wall_counts, wall_elems);
+    } catch (const std::runtime_error& e) {
+      ar.fail(e.what());
+    }
+    std::copy(now.begin(), now.end(), ps_.x());
+    to_last_build_.clear();
+    structure_changed_ = false;
+    ready_ = true;
+  }
+}
+
+template void Simulation::serialize_state(Writer&);
+template void Simulation::serialize_state(Reader&);
+
+void Simulation::save_state(BinaryWriter& w) const {
+  Writer ar(w);
+  const_cast<Simulation*>(this)->serialize_state(ar); // a Writer only reads
 }
 
 void Simulation::load_state(BinaryReader& r) {
-  time_ = r.get<double>();
-  steps_ = r.get<std::uint64_t>();
-  cfg_.skin = r.get<double>();
-  ps_.load(r);
-  const auto x0 = r.get_vec<Vec3>();
-  if (x0.size() != ps_.size()) r.fail("list reference positions do not match the particles");
-  const auto builds = r.get<std::uint64_t>();
-  const auto ph = r.get_vec<PairHistory>();
-  const auto wh = r.get_vec<WallHistory>();
-  std::vector<WallElement> walls(r.get<std::uint64_t>());
-  if (walls.size() > 100000000) r.fail("implausible wall count");
-  for (auto& e : walls) {
-    e.kind = static_cast<WallKind>(r.get<std::uint8_t>());
-    e.material = r.get<MaterialId>();
-    e.id = r.get<WallElementId>();
-    e.group = r.get<std::uint32_t>();
-    e.point = r.get<Vec3>();
-    e.normal = r.get<Vec3>();
-    e.b = r.get<Vec3>();
-    e.c = r.get<Vec3>();
-  }
-  if (walls.size() != walls_.size()) r.fail(fmt::format("{} walls in the checkpoint, {} in the scenario", walls.size(), walls_.size()));
-  for (std::size_t k = 0; k < walls.size(); ++k)
-    if (walls[k].id != walls_[k].id || walls[k].material != walls_[k].material) r.fail("walls differ from the scenario's");
-  for (std::size_t k = 0; k < walls.size(); ++k) { // adjacency and parts come from the scenario
-    walls[k].part = walls_[k].part;
-    std::copy(std::begin(walls_[k].nbr), std::end(walls_[k].nbr), std::begin(walls[k].nbr));
-    std::copy(std::begin(walls_[k].vtx), std::end(walls_[k].vtx), std::begin(walls[k].vtx));
-  }
-  walls_ = std::move(walls);
-  load_parts(r);
-  const auto wall_counts = r.get_vec<Index>();
-  const auto wall_elems = r.get_vec<Index>();
-  for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (ps_.material()[i] >= mats_.size()) r.fail("particle material outside the material table");
-  rebuild_pair_table();
-  // the lists are rebuilt at the positions of the original last build, so they, the cross
-  // slots and the next rebuild time are exactly those of the run that wrote the checkpoint
-  nl_ = NeighborList(neighbor_config());
-  std::vector<Vec3> now(ps_.x(), ps_.x() + ps_.size());
-  std::copy(x0.begin(), x0.end(), ps_.x());
-  // the wall index at the cell size of the original run: only the pair lists are rebuilt
-  // here, the wall lists come from the checkpoint
-  ensure_wall_index();
-  try {
-    nl_.restore(ps_, walls_, wall_index_, builds, ph, wh, wall_counts, wall_elems);
-  } catch (const std::runtime_error& e) {
-    r.fail(e.what());
-  }
-  std::copy(now.begin(), now.end(), ps_.x());
-  to_last_build_.clear();
-  structure_changed_ = false;
-  ready_ = true;
+  Reader ar(r);
+  serialize_state(ar);
 }
 
 Diagnostics Simulation::diagnostics() const {

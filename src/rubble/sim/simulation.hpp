@@ -165,6 +165,9 @@ public:
   /// Continues from save_state(): the simulation must have been built with the same
   /// materials, walls and configuration. Replaces all particles.
   void load_state(BinaryReader& r);
+  /// What save_state() writes and load_state() reads, both ways in one function
+  /// (rubble/io/archive.hpp); instantiated for Writer and Reader.
+  template <class Archive> void serialize_state(Archive& ar);
 
   /// Total bytes held by particle and neighbour arrays.
   [[nodiscard]] std::size_t bytes() const { return ps_.bytes() + nl_.bytes(); }
@@ -189,8 +192,7 @@ private:
   void finish_parts_step(bool advance);
   void hinge_drift();                      ///< first half kick and drift of the hinge angles
   void ensure_wall_index();
-  void save_parts(BinaryWriter& w) const;
-  void load_parts(BinaryReader& r);
+  template <class Archive> void serialize_parts(Archive& ar); ///< the parts' part of serialize_state()
 
   MaterialTable mats_;
   SimConfig cfg_;

@@ -23,7 +23,7 @@
 #include "rubble/geometry/obj.hpp"
 #include "rubble/geometry/stl.hpp"
 #include "rubble/io/atomic_file.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 #include "rubble/io/vtk_writer.hpp"
 #include "rubble/io/xyz_reader.hpp"
 #include "rubble/study/machine.hpp"
@@ -468,41 +468,64 @@ std::uint32_t combined(const std::vector<FingerprintPart>& parts) {
 
 std::uint32_t ScenarioRun::fingerprint() const { return combined(fingerprint_parts()); }
 
+template <class Archive> void ScenarioRun::serialize_fingerprint(Archive& ar, const std::string& file) const {
+  const auto now = fingerprint_parts();
+  std::uint32_t fp = combined(now);
+  ar(fp);
+  std::vector<FingerprintPart> saved;
+  const std::uint64_t n = ar.count(now.size());
+  for (std::uint64_t k = 0; k < n; ++k) {
+    FingerprintPart p;
+    if constexpr (!Archive::reading) p = now[k];
+    ar.str(p.name);
+    ar(p.crc);
+    if constexpr (Archive::reading) saved.push_back(std::move(p));
+  }
+  if constexpr (Archive::reading) {
+    if (fp == combined(now)) return;
+    // name what differs: the parts whose checksums changed, and those only one side has
+    std::vector<std::string> diff;
+    for (const auto& p : now) {
+      const auto it = std::find_if(saved.begin(), saved.end(), [&](const auto& q) { return q.name == p.name; });
+      if (it == saved.end()) diff.push_back(p.name + " (not in the checkpoint)");
+      else if (it->crc != p.crc) diff.push_back(p.name);
+    }
+    for (const auto& q : saved)
+      if (std::none_of(now.begin(), now.end(), [&](const auto& p) { return p.name == q.name; }))
+        diff.push_back(q.name + " (only in the checkpoint)");
+    throw InputError(fmt::format("{}: checkpoint was written by a different scenario: {} differ{} (what determines the "
+                                 "trajectory must be the same to restart; the end time and outputs may change)",
+                                 file, fmt::join(diff, ", "), diff.size() == 1 ? "s" : ""));
+  }
+}
+
+template <class Archive> void ScenarioRun::serialize_checkpoint(Archive& ar, const std::string& file) {
+  serialize_fingerprint(ar, file);
+  sim_->serialize_state(ar);
+  if (ar.count(feeders_.size()) != feeders_.size()) ar.fail("feed count differs");
+  for (auto& f : feeders_) serialize(ar, f.state());
+  // raw structs: no padding may reach the file
+  static_assert(kNoPadding<ProductRecord, ParticleId, double, double, double, MaterialId, std::int32_t>);
+  static_assert(sizeof(TimeseriesRow) == 18 * 8); // 18 fields of 8 bytes
+  ar.vec(product_);
+  ar.vec(rows_);
+  ar.vec(part_rows_);
+  ar.vec(sink_mass_);
+  ar.vec(frame_times_);
+  ar(initial_mass_, lost_mass_, next_output_, next_checkpoint_, frame_, warned_short_);
+  if (breakage_) breakage_->serialize(ar);
+  if (measure_) {
+    ar.vec(measure_rows_);
+    measure_->serialize(ar);
+  }
+  if constexpr (Archive::reading)
+    if (!ar.at_end()) ar.fail("unexpected trailing data");
+}
+
 void ScenarioRun::write_checkpoint() const {
   BinaryWriter w;
-  const auto fparts = fingerprint_parts();
-  w.put(combined(fparts));
-  w.put<std::uint64_t>(fparts.size());
-  for (const auto& p : fparts) {
-    w.put_str(p.name);
-    w.put(p.crc);
-  }
-  sim_->save_state(w);
-  w.put<std::uint64_t>(feeders_.size());
-  for (const auto& f : feeders_) {
-    const FeederState& s = f.state();
-    w.put_vec(s.fed_mass);
-    w.put(s.attempts);
-    w.put(s.placed);
-    w.put(s.next_event);
-    w.put(s.short_events);
-  }
-  w.put_vec(product_);
-  w.put_vec(rows_);
-  w.put_vec(part_rows_);
-  w.put_vec(sink_mass_);
-  w.put_vec(frame_times_);
-  w.put(initial_mass_);
-  w.put(lost_mass_);
-  w.put(next_output_);
-  w.put(next_checkpoint_);
-  w.put(frame_);
-  w.put(warned_short_);
-  if (breakage_) breakage_->save(w);
-  if (measure_) {
-    w.put_vec(measure_rows_);
-    measure_->save(w);
-  }
+  Writer ar(w);
+  const_cast<ScenarioRun*>(this)->serialize_checkpoint(ar, path("checkpoint.rbk")); // a Writer only reads
   const auto& b = w.bytes();
   const std::uint32_t crc = crc_of(b.data(), b.size());
   AtomicFile f(path("checkpoint.rbk"));
@@ -534,54 +557,8 @@ void ScenarioRun::read_checkpoint(const std::string& file) {
   if (crc != crc_of(all.data() + head, n))
     throw InputError(fmt::format("{}: checkpoint is corrupt (checksum mismatch)", file));
   BinaryReader r(all.data() + head, n, file);
-  const auto fp = r.get<std::uint32_t>();
-  std::vector<FingerprintPart> saved(r.get<std::uint64_t>());
-  for (auto& p : saved) {
-    p.name = r.get_str();
-    p.crc = r.get<std::uint32_t>();
-  }
-  if (const auto now = fingerprint_parts(); fp != combined(now)) {
-    // name what differs: the parts whose checksums changed, and those only one side has
-    std::vector<std::string> diff;
-    for (const auto& p : now) {
-      const auto it = std::find_if(saved.begin(), saved.end(), [&](const auto& q) { return q.name == p.name; });
-      if (it == saved.end()) diff.push_back(p.name + " (not in the checkpoint)");
-      else if (it->crc != p.crc) diff.push_back(p.name);
-    }
-    for (const auto& q : saved)
-      if (std::none_of(now.begin(), now.end(), [&](const auto& p) { return p.name == q.name; }))
-        diff.push_back(q.name + " (only in the checkpoint)");
-    throw InputError(fmt::format("{}: checkpoint was written by a different scenario: {} differ{} (what determines the "
-                                 "trajectory must be the same to restart; the end time and outputs may change)",
-                                 file, fmt::join(diff, ", "), diff.size() == 1 ? "s" : ""));
-  }
-  sim_->load_state(r);
-  if (r.get<std::uint64_t>() != feeders_.size()) r.fail("feed count differs");
-  for (auto& f : feeders_) {
-    FeederState& s = f.state();
-    s.fed_mass = r.get_vec<double>();
-    s.attempts = r.get<std::uint64_t>();
-    s.placed = r.get<std::uint64_t>();
-    s.next_event = r.get<double>();
-    s.short_events = r.get<std::uint64_t>();
-  }
-  product_ = r.get_vec<ProductRecord>();
-  rows_ = r.get_vec<TimeseriesRow>();
-  part_rows_ = r.get_vec<double>();
-  sink_mass_ = r.get_vec<double>();
-  frame_times_ = r.get_vec<double>();
-  initial_mass_ = r.get<double>();
-  lost_mass_ = r.get<double>();
-  next_output_ = r.get<double>();
-  next_checkpoint_ = r.get<double>();
-  frame_ = r.get<std::uint64_t>();
-  warned_short_ = r.get<std::uint64_t>();
-  if (breakage_) breakage_->load(r);
-  if (measure_) {
-    measure_rows_ = r.get_vec<double>();
-    measure_->load(r);
-  }
-  if (!r.at_end()) r.fail("unexpected trailing data");
+  Reader ar(r);
+  serialize_checkpoint(ar, file);
 }
 
 void ScenarioRun::check_setup() {

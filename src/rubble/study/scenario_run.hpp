@@ -99,6 +99,12 @@ private:
   void write_tables() const;
   void write_checkpoint() const;
   void read_checkpoint(const std::string& path);
+  /// The checkpoint's payload both ways (rubble/io/archive.hpp): the fingerprint, the
+  /// simulation, the feeds, the run's tables and counters, breakage and measurements.
+  /// Reading refuses a checkpoint of another scenario, naming `file`.
+  template <class Archive> void serialize_checkpoint(Archive& ar, const std::string& file);
+  /// The fingerprint with its parts; reading compares it with this scenario's.
+  template <class Archive> void serialize_fingerprint(Archive& ar, const std::string& file) const;
   // the end of a run: psd.csv and summary.json
   struct FinalSizes;
   struct FinalPsds;
