@@ -219,6 +219,12 @@ std::vector<double> sample_parts(const Simulation& sim) {
   return out;
 }
 
+std::size_t part_row_length(const Simulation& sim) {
+  std::size_t n = 0;
+  for (std::size_t k = 1; k < sim.parts().size(); ++k) n += part_columns(sim.parts()[k]);
+  return n;
+}
+
 std::string part_columns_header(const Simulation& sim) {
   std::string h;
   const auto& parts = sim.parts();

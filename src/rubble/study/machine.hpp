@@ -35,6 +35,8 @@ double part_max_speed(const Simulation& sim, std::size_t k);
 /// the scenario gives it (so a drive's power = -axial torque x rate); power [W]; energy [J];
 /// angle [rad] (the hinge angle, 0 else).
 std::vector<double> sample_parts(const Simulation& sim);
+/// The length of a sample_parts() row.
+std::size_t part_row_length(const Simulation& sim);
 /// CSV header fragment for sample_parts(): ",<name>_fx_N,...", the same columns.
 std::string part_columns_header(const Simulation& sim);
 /// Summary per part: energy, mean and peak power, peak |torque| about the reference point,

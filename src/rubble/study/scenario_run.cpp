@@ -510,6 +510,9 @@ template <class Archive> void ScenarioRun::serialize_checkpoint(Archive& ar, con
   ar.vec(product_);
   ar.vec(rows_);
   ar.vec(part_rows_);
+  if constexpr (Archive::reading)
+    if (part_rows_.size() != rows_.size() * part_row_length(*sim_))
+      ar.fail("the time series' machine-part columns do not match this rubble's (a checkpoint of an older version?)");
   ar.vec(sink_mass_);
   ar.vec(frame_times_);
   ar(initial_mass_, lost_mass_, next_output_, next_checkpoint_, frame_, warned_short_);
