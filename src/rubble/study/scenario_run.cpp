@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -22,7 +23,7 @@
 #include "rubble/geometry/obj.hpp"
 #include "rubble/geometry/stl.hpp"
 #include "rubble/io/atomic_file.hpp"
-#include "rubble/io/binary_io.hpp"
+#include "rubble/io/archive.hpp"
 #include "rubble/io/vtk_writer.hpp"
 #include "rubble/io/xyz_reader.hpp"
 #include "rubble/study/machine.hpp"
@@ -468,41 +469,67 @@ std::uint32_t combined(const std::vector<FingerprintPart>& parts) {
 
 std::uint32_t ScenarioRun::fingerprint() const { return combined(fingerprint_parts()); }
 
+template <class Archive> void ScenarioRun::serialize_fingerprint(Archive& ar, const std::string& file) const {
+  const auto now = fingerprint_parts();
+  std::uint32_t fp = combined(now);
+  ar(fp);
+  std::vector<FingerprintPart> saved;
+  const std::uint64_t n = ar.count(now.size());
+  for (std::uint64_t k = 0; k < n; ++k) {
+    FingerprintPart p;
+    if constexpr (!Archive::reading) p = now[k];
+    ar.str(p.name);
+    ar(p.crc);
+    if constexpr (Archive::reading) saved.push_back(std::move(p));
+  }
+  if constexpr (Archive::reading) {
+    if (fp == combined(now)) return;
+    // name what differs: the parts whose checksums changed, and those only one side has
+    std::vector<std::string> diff;
+    for (const auto& p : now) {
+      const auto it = std::find_if(saved.begin(), saved.end(), [&](const auto& q) { return q.name == p.name; });
+      if (it == saved.end()) diff.push_back(p.name + " (not in the checkpoint)");
+      else if (it->crc != p.crc) diff.push_back(p.name);
+    }
+    for (const auto& q : saved)
+      if (std::none_of(now.begin(), now.end(), [&](const auto& p) { return p.name == q.name; }))
+        diff.push_back(q.name + " (only in the checkpoint)");
+    throw InputError(fmt::format("{}: checkpoint was written by a different scenario: {} differ{} (what determines the "
+                                 "trajectory must be the same to restart; the end time and outputs may change)",
+                                 file, fmt::join(diff, ", "), diff.size() == 1 ? "s" : ""));
+  }
+}
+
+template <class Archive> void ScenarioRun::serialize_checkpoint(Archive& ar, const std::string& file) {
+  serialize_fingerprint(ar, file);
+  sim_->serialize_state(ar);
+  if (ar.count(feeders_.size()) != feeders_.size()) ar.fail("feed count differs");
+  for (auto& f : feeders_) serialize(ar, f.state());
+  // raw structs: no padding may reach the file
+  static_assert(kNoPadding<ProductRecord, ParticleId, double, double, double, MaterialId, std::int32_t>);
+  static_assert(sizeof(TimeseriesRow) == 19 * 8); // 19 fields of 8 bytes
+  ar.vec(product_);
+  ar.vec(rows_);
+  ar.vec(part_rows_);
+  if constexpr (Archive::reading)
+    if (part_rows_.size() != rows_.size() * part_row_length(*sim_))
+      ar.fail("the time series' machine-part columns do not match this rubble's (a checkpoint of an older version?)");
+  ar.vec(sink_mass_);
+  ar.vec(frame_times_);
+  ar(initial_mass_, lost_mass_, next_output_, next_checkpoint_, frame_, warned_short_);
+  if (breakage_) breakage_->serialize(ar);
+  if (measure_) {
+    ar.vec(measure_rows_);
+    measure_->serialize(ar);
+  }
+  if constexpr (Archive::reading)
+    if (!ar.at_end()) ar.fail("unexpected trailing data");
+}
+
 void ScenarioRun::write_checkpoint() const {
   BinaryWriter w;
-  const auto fparts = fingerprint_parts();
-  w.put(combined(fparts));
-  w.put<std::uint64_t>(fparts.size());
-  for (const auto& p : fparts) {
-    w.put_str(p.name);
-    w.put(p.crc);
-  }
-  sim_->save_state(w);
-  w.put<std::uint64_t>(feeders_.size());
-  for (const auto& f : feeders_) {
-    const FeederState& s = f.state();
-    w.put_vec(s.fed_mass);
-    w.put(s.attempts);
-    w.put(s.placed);
-    w.put(s.next_event);
-    w.put(s.short_events);
-  }
-  w.put_vec(product_);
-  w.put_vec(rows_);
-  w.put_vec(part_rows_);
-  w.put_vec(sink_mass_);
-  w.put_vec(frame_times_);
-  w.put(initial_mass_);
-  w.put(lost_mass_);
-  w.put(next_output_);
-  w.put(next_checkpoint_);
-  w.put(frame_);
-  w.put(warned_short_);
-  if (breakage_) breakage_->save(w);
-  if (measure_) {
-    w.put_vec(measure_rows_);
-    measure_->save(w);
-  }
+  Writer ar(w);
+  const_cast<ScenarioRun*>(this)->serialize_checkpoint(ar, path("checkpoint.rbk")); // a Writer only reads
   const auto& b = w.bytes();
   const std::uint32_t crc = crc_of(b.data(), b.size());
   AtomicFile f(path("checkpoint.rbk"));
@@ -534,54 +561,8 @@ void ScenarioRun::read_checkpoint(const std::string& file) {
   if (crc != crc_of(all.data() + head, n))
     throw InputError(fmt::format("{}: checkpoint is corrupt (checksum mismatch)", file));
   BinaryReader r(all.data() + head, n, file);
-  const auto fp = r.get<std::uint32_t>();
-  std::vector<FingerprintPart> saved(r.get<std::uint64_t>());
-  for (auto& p : saved) {
-    p.name = r.get_str();
-    p.crc = r.get<std::uint32_t>();
-  }
-  if (const auto now = fingerprint_parts(); fp != combined(now)) {
-    // name what differs: the parts whose checksums changed, and those only one side has
-    std::vector<std::string> diff;
-    for (const auto& p : now) {
-      const auto it = std::find_if(saved.begin(), saved.end(), [&](const auto& q) { return q.name == p.name; });
-      if (it == saved.end()) diff.push_back(p.name + " (not in the checkpoint)");
-      else if (it->crc != p.crc) diff.push_back(p.name);
-    }
-    for (const auto& q : saved)
-      if (std::none_of(now.begin(), now.end(), [&](const auto& p) { return p.name == q.name; }))
-        diff.push_back(q.name + " (only in the checkpoint)");
-    throw InputError(fmt::format("{}: checkpoint was written by a different scenario: {} differ{} (what determines the "
-                                 "trajectory must be the same to restart; the end time and outputs may change)",
-                                 file, fmt::join(diff, ", "), diff.size() == 1 ? "s" : ""));
-  }
-  sim_->load_state(r);
-  if (r.get<std::uint64_t>() != feeders_.size()) r.fail("feed count differs");
-  for (auto& f : feeders_) {
-    FeederState& s = f.state();
-    s.fed_mass = r.get_vec<double>();
-    s.attempts = r.get<std::uint64_t>();
-    s.placed = r.get<std::uint64_t>();
-    s.next_event = r.get<double>();
-    s.short_events = r.get<std::uint64_t>();
-  }
-  product_ = r.get_vec<ProductRecord>();
-  rows_ = r.get_vec<TimeseriesRow>();
-  part_rows_ = r.get_vec<double>();
-  sink_mass_ = r.get_vec<double>();
-  frame_times_ = r.get_vec<double>();
-  initial_mass_ = r.get<double>();
-  lost_mass_ = r.get<double>();
-  next_output_ = r.get<double>();
-  next_checkpoint_ = r.get<double>();
-  frame_ = r.get<std::uint64_t>();
-  warned_short_ = r.get<std::uint64_t>();
-  if (breakage_) breakage_->load(r);
-  if (measure_) {
-    measure_rows_ = r.get_vec<double>();
-    measure_->load(r);
-  }
-  if (!r.at_end()) r.fail("unexpected trailing data");
+  Reader ar(r);
+  serialize_checkpoint(ar, file);
 }
 
 void ScenarioRun::check_setup() {
@@ -711,10 +692,22 @@ void ScenarioRun::write_final_particles() const {
   write_file_atomic(path("final.xyz"), t);
 }
 
-void ScenarioRun::write_final(double wall_s, bool completed, double particle_steps) {
-  using nlohmann::json;
-  // feed PSD from what was fed (class size, fed mass) plus the initial particles
+/// Diameters and masses of the feed, the product and what is in the system at the end.
+struct ScenarioRun::FinalSizes {
   std::vector<double> fd, fm, pd, pm, sd, smass;
+};
+
+/// The sieves over every size of FinalSizes and the three mass PSDs on them (none where a
+/// sample is empty or has no mass).
+struct ScenarioRun::FinalPsds {
+  std::vector<double> sieves;
+  std::optional<analysis::Psd> feed, product, system;
+};
+
+ScenarioRun::FinalSizes ScenarioRun::final_sizes() const {
+  FinalSizes z;
+  auto& [fd, fm, pd, pm, sd, smass] = z;
+  // feed PSD from what was fed (class size, fed mass) plus the initial particles
   for (const auto& f : feeders_) {
     const std::size_t nl = f.spec().lithology.size();
     for (std::size_t c = 0; c < f.spec().size_classes.size(); ++c)
@@ -750,13 +743,133 @@ void ScenarioRun::write_final(double wall_s, bool completed, double particle_ste
       fm.push_back(r.mass);
     }
   }
+  return z;
+}
+
+ScenarioRun::FinalPsds ScenarioRun::final_psds(const FinalSizes& z, double sieve_anchor) {
   double dmin = 0, dmax = 0;
-  for (const auto* v : {&fd, &pd, &sd})
+  for (const auto* v : {&z.fd, &z.pd, &z.sd})
     for (double d : *v) {
       dmin = dmin == 0 ? d : std::min(dmin, d);
       dmax = std::max(dmax, d);
     }
-  json summary;
+  FinalPsds out;
+  if (dmax > 0) out.sieves = analysis::sqrt2_sieve_series(dmin, dmax, sieve_anchor);
+  auto psd_of = [&](const std::vector<double>& d, const std::vector<double>& m) -> std::optional<analysis::Psd> {
+    if (d.empty() || std::accumulate(m.begin(), m.end(), 0.0) <= 0) return std::nullopt;
+    return analysis::mass_psd(d, m, out.sieves);
+  };
+  out.feed = psd_of(z.fd, z.fm);
+  out.product = psd_of(z.pd, z.pm);
+  out.system = psd_of(z.sd, z.smass);
+  return out;
+}
+
+namespace {
+
+/// d50 and d80 of a PSD (null without one).
+nlohmann::json passing_sizes(const std::optional<analysis::Psd>& p) {
+  if (!p) return nullptr;
+  return {{"d50_m", analysis::passing_size(*p, 0.5)}, {"d80_m", analysis::passing_size(*p, 0.8)}};
+}
+
+} // namespace
+
+nlohmann::json ScenarioRun::mass_balance_json() const {
+  const double fed = std::accumulate(feeders_.begin(), feeders_.end(), 0.0,
+                                     [](double a, const Feeder& f) { return a + f.fed_mass(); });
+  const double sys = mass_in_system();
+  nlohmann::json sinks = nlohmann::json::object();
+  for (std::size_t k = 0; k < sc_.sinks.size(); ++k) sinks[sc_.sinks[k].name] = sink_mass_[k];
+  const double sinks_total = std::accumulate(sink_mass_.begin(), sink_mass_.end(), 0.0);
+  return {{"initial", initial_mass_},
+          {"fed", fed},
+          {"in_system", sys},
+          {"through_sinks", sinks_total},
+          {"sinks", sinks},
+          {"left_domain", lost_mass_},
+          {"fines", breakage_ ? breakage_->totals().fines_mass : 0.0},
+          {"error", initial_mass_ + fed - (sys + sinks_total + lost_mass_ +
+                                           (breakage_ ? breakage_->totals().fines_mass : 0.0))}};
+}
+
+nlohmann::json ScenarioRun::breakage_json(double wall_s) const {
+  const BreakageTotals& b = breakage_->totals();
+  nlohmann::json j = {{"breakage_events", b.breakage_events}, {"damage_events", b.damage_events},
+                      {"progeny", b.progeny}, {"fines_mass_kg", b.fines_mass},
+                      {"breakage_energy_J", b.breakage_energy}};
+  // cost of the model in this process's loop (like wall_time_s, after a restart only the
+  // continued part): the hook with its replacements, and the list rebuilds they cause
+  const BreakageTiming& bt = breakage_->timing();
+  j["hook_time_s"] = bt.hook_s;
+  j["rebuild_after_breakage_s"] = rebuild_after_breakage_s_;
+  j["share_of_step_time"] = wall_s > 0 ? (bt.hook_s + rebuild_after_breakage_s_) / wall_s : 0.0;
+  j["steps_with_replacement"] = bt.steps_with_replacement;
+  nlohmann::json gens = nlohmann::json::array();
+  const auto& bg = breakage_->events_by_generation();
+  for (std::size_t g = 0; g < bg.size(); ++g) gens.push_back({{"generation", g}, {"events", bg[g]}});
+  j["by_generation"] = gens;
+  j["rebreak_after_s"] = sc_.breakage.rebreak_after;
+  return j;
+}
+
+void ScenarioRun::add_size_summary(nlohmann::json& summary, const FinalPsds& psd) const {
+  summary["feed"] = passing_sizes(psd.feed);
+  summary["product"] = passing_sizes(psd.product);
+  summary["in_system"] = passing_sizes(psd.system);
+  if (psd.feed && psd.product) {
+    const auto fr = analysis::fragmentation(*psd.feed, *psd.product);
+    summary["fragmentation_degree"] = {{"D50/d50", fr.degree50}, {"D80/d80", fr.degree80}};
+  } else {
+    summary["fragmentation_degree"] = nullptr;
+  }
+}
+
+void ScenarioRun::add_stabilisation_summary(nlohmann::json& summary) const {
+  std::vector<double> tt, mm;
+  for (const auto& r : rows_) {
+    tt.push_back(r.time);
+    mm.push_back(r.mass_system);
+  }
+  std::optional<double> stab;
+  if (tt.size() >= 2) stab = analysis::stabilisation_time(tt, mm, sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
+  summary["stabilisation_time_s"] = stab ? nlohmann::json(*stab) : nlohmann::json(nullptr);
+  summary["stabilisation_criterion"] = fmt::format("first measurement (every {} s) followed by {} lower ones",
+                                                   sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
+}
+
+void ScenarioRun::add_performance_summary(nlohmann::json& summary, double wall_s, double particle_steps) const {
+  summary["wall_time_s"] = wall_s;
+  summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
+  summary["threads"] = opt_.threads;
+  nlohmann::json ray = nlohmann::json::array();
+  for (const auto& r : sim_->rayleigh()) ray.push_back({{"material", r.material}, {"r_min_m", r.r_min}, {"rayleigh_time_s", r.t_rayleigh}});
+  summary["rayleigh"] = ray;
+}
+
+nlohmann::json ScenarioRun::energy_json() const {
+  const TimeseriesRow& a = rows_.front();
+  const TimeseriesRow& b = rows_.back();
+  return {{"drive_work", b.drive - a.drive},
+          {"dissipated_in_contacts", b.dissipated - a.dissipated},
+          {"kinetic_end", b.kinetic},
+          {"elastic_end", b.elastic},
+          {"breakage", b.breakage_energy}};
+}
+
+nlohmann::json ScenarioRun::parts_json() const {
+  std::vector<std::vector<double>> samples;
+  const std::size_t pc = rows_.empty() ? 0 : part_rows_.size() / rows_.size();
+  for (std::size_t q = 0; q < rows_.size(); ++q)
+    samples.emplace_back(part_rows_.begin() + static_cast<std::ptrdiff_t>(q * pc),
+                         part_rows_.begin() + static_cast<std::ptrdiff_t>((q + 1) * pc));
+  return parts_summary(*sim_, samples);
+}
+
+nlohmann::json ScenarioRun::summary_json(double wall_s, bool completed, double particle_steps,
+                                         const FinalPsds& psd) const {
+  nlohmann::json summary;
+  const ParticleStore& ps = sim_->particles();
   summary["scenario"] = sc_.name;
   summary["file"] = sc_.file;
   summary["completed"] = completed;
@@ -765,100 +878,30 @@ void ScenarioRun::write_final(double wall_s, bool completed, double particle_ste
   summary["steps"] = sim_->steps();
   summary["time_step_s"] = sc_.dt;
   summary["particles"] = ps.size() - ps.removed_count();
-  const double fed = std::accumulate(feeders_.begin(), feeders_.end(), 0.0,
-                                     [](double a, const Feeder& f) { return a + f.fed_mass(); });
-  const double sys = mass_in_system();
-  json sinks = json::object();
-  for (std::size_t k = 0; k < sc_.sinks.size(); ++k) sinks[sc_.sinks[k].name] = sink_mass_[k];
-  const double sinks_total = std::accumulate(sink_mass_.begin(), sink_mass_.end(), 0.0);
-  summary["mass_balance_kg"] = {{"initial", initial_mass_},
-                                {"fed", fed},
-                                {"in_system", sys},
-                                {"through_sinks", sinks_total},
-                                {"sinks", sinks},
-                                {"left_domain", lost_mass_},
-                                {"fines", breakage_ ? breakage_->totals().fines_mass : 0.0},
-                                {"error", initial_mass_ + fed - (sys + sinks_total + lost_mass_ +
-                                                                 (breakage_ ? breakage_->totals().fines_mass : 0.0))}};
-  if (breakage_) {
-    const BreakageTotals& b = breakage_->totals();
-    summary["breakage"] = {{"breakage_events", b.breakage_events}, {"damage_events", b.damage_events},
-                           {"progeny", b.progeny}, {"fines_mass_kg", b.fines_mass},
-                           {"breakage_energy_J", b.breakage_energy}};
-    // cost of the model in this process's loop (like wall_time_s, after a restart only the
-    // continued part): the hook with its replacements, and the list rebuilds they cause
-    const BreakageTiming& bt = breakage_->timing();
-    summary["breakage"]["hook_time_s"] = bt.hook_s;
-    summary["breakage"]["rebuild_after_breakage_s"] = rebuild_after_breakage_s_;
-    summary["breakage"]["share_of_step_time"] =
-        wall_s > 0 ? (bt.hook_s + rebuild_after_breakage_s_) / wall_s : 0.0;
-    summary["breakage"]["steps_with_replacement"] = bt.steps_with_replacement;
-    json gens = json::array();
-    const auto& bg = breakage_->events_by_generation();
-    for (std::size_t g = 0; g < bg.size(); ++g) gens.push_back({{"generation", g}, {"events", bg[g]}});
-    summary["breakage"]["by_generation"] = gens;
-    summary["breakage"]["rebreak_after_s"] = sc_.breakage.rebreak_after;
-  }
-  std::vector<double> sieves;
-  if (dmax > 0) sieves = analysis::sqrt2_sieve_series(dmin, dmax, sc_.analysis.sieve_anchor);
-  auto psd_of = [&](const std::vector<double>& d, const std::vector<double>& m) -> std::optional<analysis::Psd> {
-    if (d.empty() || std::accumulate(m.begin(), m.end(), 0.0) <= 0) return std::nullopt;
-    return analysis::mass_psd(d, m, sieves);
-  };
-  const auto feed_psd = psd_of(fd, fm), prod_psd = psd_of(pd, pm), sys_psd = psd_of(sd, smass);
-  auto sizes = [&](const std::optional<analysis::Psd>& p) -> json {
-    if (!p) return nullptr;
-    return {{"d50_m", analysis::passing_size(*p, 0.5)}, {"d80_m", analysis::passing_size(*p, 0.8)}};
-  };
-  summary["feed"] = sizes(feed_psd);
-  summary["product"] = sizes(prod_psd);
-  summary["in_system"] = sizes(sys_psd);
-  if (feed_psd && prod_psd) {
-    const auto fr = analysis::fragmentation(*feed_psd, *prod_psd);
-    summary["fragmentation_degree"] = {{"D50/d50", fr.degree50}, {"D80/d80", fr.degree80}};
-  } else {
-    summary["fragmentation_degree"] = nullptr;
-  }
-  std::vector<double> tt, mm;
-  for (const auto& r : rows_) {
-    tt.push_back(r.time);
-    mm.push_back(r.mass_system);
-  }
-  std::optional<double> stab;
-  if (tt.size() >= 2) stab = analysis::stabilisation_time(tt, mm, sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
-  summary["stabilisation_time_s"] = stab ? json(*stab) : json(nullptr);
-  summary["stabilisation_criterion"] = fmt::format("first measurement (every {} s) followed by {} lower ones",
-                                                   sc_.analysis.stabilisation_interval, sc_.analysis.stabilisation_count);
+  summary["mass_balance_kg"] = mass_balance_json();
+  if (breakage_) summary["breakage"] = breakage_json(wall_s);
+  add_size_summary(summary, psd);
+  add_stabilisation_summary(summary);
   if (measure_) summary["measurements"] = measure_->summary(*sim_);
-  summary["wall_time_s"] = wall_s;
-  summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
-  summary["threads"] = opt_.threads;
-  json ray = json::array();
-  for (const auto& r : sim_->rayleigh()) ray.push_back({{"material", r.material}, {"r_min_m", r.r_min}, {"rayleigh_time_s", r.t_rayleigh}});
-  summary["rayleigh"] = ray;
-  if (!rows_.empty()) {
-    const TimeseriesRow& a = rows_.front();
-    const TimeseriesRow& b = rows_.back();
-    summary["energy_J"] = {{"drive_work", b.drive - a.drive},
-                           {"dissipated_in_contacts", b.dissipated - a.dissipated},
-                           {"kinetic_end", b.kinetic},
-                           {"elastic_end", b.elastic},
-                           {"breakage", b.breakage_energy}};
-  }
-  {
-    std::vector<std::vector<double>> samples;
-    const std::size_t pc = rows_.empty() ? 0 : part_rows_.size() / rows_.size();
-    for (std::size_t q = 0; q < rows_.size(); ++q)
-      samples.emplace_back(part_rows_.begin() + static_cast<std::ptrdiff_t>(q * pc),
-                           part_rows_.begin() + static_cast<std::ptrdiff_t>((q + 1) * pc));
-    summary["parts"] = parts_summary(*sim_, samples);
-  }
-  // PSD table
+  add_performance_summary(summary, wall_s, particle_steps);
+  if (!rows_.empty()) summary["energy_J"] = energy_json();
+  summary["parts"] = parts_json();
+  return summary;
+}
+
+void ScenarioRun::write_psd_csv(const FinalPsds& psd) const {
   std::string csv = "sieve_m,feed_passing,product_passing,system_passing\n";
-  for (std::size_t k = 0; k < sieves.size(); ++k)
-    csv += fmt::format("{},{},{},{}\n", csv_num(sieves[k]), feed_psd ? csv_num(feed_psd->passing[k]) : "",
-                       prod_psd ? csv_num(prod_psd->passing[k]) : "", sys_psd ? csv_num(sys_psd->passing[k]) : "");
+  for (std::size_t k = 0; k < psd.sieves.size(); ++k)
+    csv += fmt::format("{},{},{},{}\n", csv_num(psd.sieves[k]), psd.feed ? csv_num(psd.feed->passing[k]) : "",
+                       psd.product ? csv_num(psd.product->passing[k]) : "",
+                       psd.system ? csv_num(psd.system->passing[k]) : "");
   write_file_atomic(path("psd.csv"), csv);
+}
+
+void ScenarioRun::write_final(double wall_s, bool completed, double particle_steps) {
+  const FinalPsds psd = final_psds(final_sizes(), sc_.analysis.sieve_anchor);
+  const nlohmann::json summary = summary_json(wall_s, completed, particle_steps, psd);
+  write_psd_csv(psd);
   write_file_atomic(path("summary.json"), summary.dump(2) + "\n");
 }
 
