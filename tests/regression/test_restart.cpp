@@ -154,6 +154,7 @@ TEST(Restart, CheckpointOfADifferentScenarioIsRefused) {
       {{"--set", "feed.0.rate=41 t/h"}, "feed[0] ('"},
       {{"--set", "geometry.0.open=[top, xmin]"}, "geometry[0] ('"},
       {{"--set", "contact.rolling=epsd2"}, "contact (rolling, skin) differs"},
+      {{"--set", "contact.limit_damping=true"}, "contact.limit_damping differs"},
       // breakage switched on: its parameters decide the trajectory too
       {{"--set", "breakage={model: tavares, min_fragment: 8 mm, materials: {dolomite: {preset: dolomite}}}"}, "breakage"},
   };

@@ -156,6 +156,7 @@ struct Scenario {
   double dt = 0, end = 0;
   bool force_dt = false;
   RollingModel rolling = RollingModel::CdtEdem; // EDEM's standard form, as the paper's coefficients mean
+  bool limit_damping = false; // contact.limit_damping: the normal force never attractive (PairParams)
   double skin = 0;
   std::vector<GeometrySpec> geometry;
   std::vector<InitialParticlesSpec> particles;

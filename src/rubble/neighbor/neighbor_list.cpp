@@ -550,20 +550,6 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
   }
 }
 
-bool NeighborList::needs_rebuild(const ParticleStore& ps) const {
-  return max_displacement2(ps) > 0.25 * cfg_.skin * cfg_.skin;
-}
-
-double NeighborList::max_displacement2(const ParticleStore& ps) const {
-  const std::size_t n = ps.size();
-  if (x0_.size() != n) return std::numeric_limits<double>::infinity();
-  const Vec3* x = ps.x();
-  double m = 0;
-#pragma omp parallel for reduction(max : m) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) m = std::max(m, norm2(x[i] - x0_[i]));
-  return m;
-}
-
 std::size_t NeighborList::bytes() const {
   auto vb = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   std::size_t b = vb(begin_) + vb(partner_) + vb(shear_) + vb(roll_) + vb(wbegin_) + vb(welem_) + vb(wid_) +

@@ -93,10 +93,13 @@ public:
                const std::vector<WallHistory>& wall_hist, const std::vector<Index>& wall_counts = {},
                const std::vector<Index>& wall_elements = {});
 
-  /// True when some particle moved more than half the skin since the last build.
-  [[nodiscard]] bool needs_rebuild(const ParticleStore& ps) const;
-  /// Largest squared displacement since the last build.
-  [[nodiscard]] double max_displacement2(const ParticleStore& ps) const;
+  /// The rebuild rule (Verlet): a list stays valid while nothing moved more than half the
+  /// skin since its build. `displacement` is the largest displacement of a particle (or of a
+  /// machine part's surface) since then [m].
+  [[nodiscard]] bool moved_beyond_skin(double displacement) const { return displacement > 0.5 * cfg_.skin; }
+  [[nodiscard]] bool moved2_beyond_skin(double displacement2) const {
+    return displacement2 > 0.25 * cfg_.skin * cfg_.skin;
+  }
 
   static constexpr Index kNone = 0xffffffffu;
 

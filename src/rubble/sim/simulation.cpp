@@ -357,8 +357,8 @@ void Simulation::step() {
   move_parts(static_cast<double>(steps_ + 1) * dt);
   // 3. neighbour lists when a particle moved more than half the skin, or particles came/went;
   //    wall lists alone when a machine part moved more than half the skin
-  if (structure_changed_ || !have_ref || disp2 > 0.25 * cfg_.skin * cfg_.skin) rebuild_lists();
-  else if (any_moving_ && part_displacement() > 0.5 * cfg_.skin) {
+  if (structure_changed_ || !have_ref || nl_.moved2_beyond_skin(disp2)) rebuild_lists();
+  else if (any_moving_ && nl_.moved_beyond_skin(part_displacement())) {
     nl_.rebuild_walls(ps_, walls_, wall_index_);
     mark_parts_built();
   }

@@ -97,6 +97,7 @@ void ScenarioRun::build() {
   cfg.dt = sc_.dt;
   cfg.gravity = sc_.gravity;
   cfg.rolling = sc_.rolling;
+  cfg.limit_damping = sc_.limit_damping;
   cfg.force_dt = sc_.force_dt;
   cfg.skin = sc_.skin > 0 ? sc_.skin : default_skin(rmin);
   sim_ = std::make_unique<Simulation>(sc_.materials, cfg);
@@ -356,6 +357,8 @@ std::vector<FingerprintPart> ScenarioRun::fingerprint_parts() const {
   w.put(sc_.rolling);
   w.put(sc_.skin);
   part("contact (rolling, skin)");
+  w.put(static_cast<std::uint8_t>(sc_.limit_damping));
+  part("contact.limit_damping");
   w.put(sc_.domain_min);
   w.put(sc_.domain_max);
   part("domain");
