@@ -282,7 +282,7 @@ TEST(FragmentDamping, GlobalStrengthScalesNonSiblingContactsOfYoungFragments) {
     cfg.skin = 1e-4;
     Simulation s(t, cfg);
     auto& ps = s.particles();
-    const std::size_t fam = ps.add_state_field("family", 0.0);
+    const std::size_t fam = ps.add_id_field("family");
     const std::size_t born = ps.add_state_field("birth_time", -std::numeric_limits<double>::infinity());
     s.enable_strain_energy({0.0});
     s.set_fragment_damping(fam, born, kT, 1.0, kG);
@@ -297,7 +297,7 @@ TEST(FragmentDamping, GlobalStrengthScalesNonSiblingContactsOfYoungFragments) {
       p.position = {0, 0, -(kR - kD)};
       s.add_particle(p, "rock");
     }
-    ps.state(fam)[0] = 7; // a fragment of mother 7; the partner (if any) is not a sibling
+    ps.id_state(fam)[0] = 7; // a fragment of mother 7; the partner (if any) is not a sibling
     ps.state(born)[0] = -age;
     s.setup();
     return std::fabs(ps.f()[0].z);

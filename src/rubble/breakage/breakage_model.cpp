@@ -22,7 +22,7 @@ TavaresBreakage::TavaresBreakage(BreakageSettings settings, Simulation& sim)
   f_damage = ps.add_state_field("damage", 0.0);
   f_generation = ps.add_state_field("generation", 0.0);
   f_peak = ps.add_state_field("collision_energy_peak", 0.0);
-  f_family = ps.add_state_field("family", 0.0);
+  f_family = ps.add_id_field("family");
   f_birth = ps.add_state_field("birth_time", -std::numeric_limits<double>::infinity());
   f_strain = ps.add_state_field("strain_energy", 0.0);
   std::vector<double> ct(sim.materials().size(), 0.0);
@@ -128,7 +128,7 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
       pi.density = rho;
       const Index j = sim.add_particle(pi);
       ps.state(f_generation)[j] = gen + 1;
-      ps.state(f_family)[j] = static_cast<double>(mother);
+      ps.id_state(f_family)[j] = mother;
       ps.state(f_birth)[j] = sim.time();
     }
     if (prog.fines_mass > 0)

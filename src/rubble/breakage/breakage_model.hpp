@@ -95,7 +95,7 @@ public:
   /// generation. Instantiated for Writer and Reader.
   template <class Archive> void serialize(Archive& ar);
 
-  // state field indices in the particle store
+  // state field indices in the particle store (f_family: an id field, the mother's id)
   std::size_t f_fracture = 0, f_fracture0 = 0, f_damage = 0, f_generation = 0, f_peak = 0, f_family = 0,
               f_birth = 0, f_strain = 0;
 

@@ -267,6 +267,11 @@ void write_particles_vtu(const std::string& path, const ParticleStore& ps, const
   arrays.push_back(VtkArray::scalar("mass", gather(ps.mass(), live)));
   for (std::size_t k = 0; k < ps.state_names().size(); ++k)
     arrays.push_back(VtkArray::scalar(ps.state_names()[k], gather(ps.state(k), live)));
+  for (std::size_t k = 0; k < ps.id_field_names().size(); ++k) { // ids for display, as doubles
+    std::vector<double> ids(ps.size());
+    for (std::size_t i = 0; i < ps.size(); ++i) ids[i] = static_cast<double>(ps.id_state(k)[i]);
+    arrays.push_back(VtkArray::scalar(ps.id_field_names()[k], gather(ids.data(), live)));
+  }
 
   for (const VtkArray& a : extra) {
     const auto nc = static_cast<std::size_t>(std::max(a.components, 1));

@@ -47,6 +47,7 @@ Index ParticleStore::add(const ParticleInit& p) {
   id_.push_back(pid);
   removed_.push_back(0);
   for (std::size_t k = 0; k < state_.size(); ++k) state_[k].push_back(state_fill_[k]);
+  for (auto& s : id_state_) s.push_back(0);
   if (pid >= next_id_) next_id_ = pid + 1;
   return static_cast<Index>(id_.size() - 1);
 }
@@ -58,6 +59,7 @@ void ParticleStore::reserve(std::size_t n) {
   id_.reserve(n);
   removed_.reserve(n);
   for (auto& s : state_) s.reserve(n);
+  for (auto& s : id_state_) s.reserve(n);
 }
 
 void ParticleStore::mark_removed(Index i) {
@@ -97,6 +99,7 @@ void ParticleStore::permute(std::span<const Index> perm) {
   apply_perm(mat_, perm, tm);
   std::vector<ParticleId> ti;
   apply_perm(id_, perm, ti);
+  for (auto& s : id_state_) apply_perm(s, perm, ti);
   std::vector<unsigned char> tr;
   apply_perm(removed_, perm, tr);
   n_removed_ = 0;
@@ -110,6 +113,14 @@ std::size_t ParticleStore::add_state_field(const std::string& name, double fill)
   state_fill_.push_back(fill);
   state_.emplace_back(size(), fill);
   return state_.size() - 1;
+}
+
+std::size_t ParticleStore::add_id_field(const std::string& name) {
+  for (std::size_t k = 0; k < id_names_.size(); ++k)
+    if (id_names_[k] == name) return k;
+  id_names_.push_back(name);
+  id_state_.emplace_back(size(), ParticleId{0});
+  return id_state_.size() - 1;
 }
 
 std::size_t ParticleStore::state_field(const std::string& name) const {
@@ -154,6 +165,21 @@ template <class Archive> void ParticleStore::serialize(Archive& ar) {
     if constexpr (Archive::reading)
       if (state_[k].size() != n) ar.fail("state field of wrong length");
   }
+  const std::uint64_t ni = ar.count(id_state_.size());
+  if constexpr (Archive::reading) {
+    id_state_.clear();
+    id_names_.clear();
+  }
+  for (std::size_t k = 0; k < ni; ++k) {
+    if constexpr (Archive::reading) {
+      id_names_.emplace_back();
+      id_state_.emplace_back();
+    }
+    ar.str(id_names_[k]);
+    ar.vec(id_state_[k]);
+    if constexpr (Archive::reading)
+      if (id_state_[k].size() != n) ar.fail("id field of wrong length");
+  }
   ar(next_id_);
   if constexpr (Archive::reading) {
     n_removed_ = 0;
@@ -169,6 +195,7 @@ std::size_t ParticleStore::bytes() const {
                   mat_.capacity() * sizeof(MaterialId) + id_.capacity() * sizeof(ParticleId) +
                   removed_.capacity();
   for (const auto& s : state_) b += s.capacity() * sizeof(double);
+  for (const auto& s : id_state_) b += s.capacity() * sizeof(ParticleId);
   return b;
 }
 

@@ -50,6 +50,10 @@ public:
   [[nodiscard]] std::size_t state_field(const std::string& name) const;
   /// Names of the state fields, in field order.
   [[nodiscard]] const std::vector<std::string>& state_names() const { return state_names_; }
+  /// An id-valued state field (a ParticleId per particle, 0 for new ones): a sub-model's
+  /// reference to another particle, kept exact (a double holds ids only to 2^53).
+  std::size_t add_id_field(const std::string& name);
+  [[nodiscard]] const std::vector<std::string>& id_field_names() const { return id_names_; }
 
   [[nodiscard]] std::size_t size() const { return id_.size(); }
   [[nodiscard]] bool empty() const { return id_.empty(); }
@@ -77,6 +81,9 @@ public:
   /// model state field k: one double per particle
   double* state(std::size_t k) { return state_[k].data(); }
   const double* state(std::size_t k) const { return state_[k].data(); }
+  /// id field k: one ParticleId per particle
+  ParticleId* id_state(std::size_t k) { return id_state_[k].data(); }
+  const ParticleId* id_state(std::size_t k) const { return id_state_[k].data(); }
 
   /// Moment of inertia of a solid sphere, 2/5 m r^2.
   [[nodiscard]] double inertia(Index i) const { return 1.0 / inv_i_[i]; }
@@ -92,6 +99,8 @@ private:
   std::vector<std::vector<double>> state_;
   std::vector<std::string> state_names_;
   std::vector<double> state_fill_;
+  std::vector<std::vector<ParticleId>> id_state_;
+  std::vector<std::string> id_names_;
   ParticleId next_id_ = 1;
   std::size_t n_removed_ = 0;
 };

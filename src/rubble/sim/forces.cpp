@@ -338,7 +338,7 @@ YoungFragments Simulation::young_fragments() const {
   const FragmentDamping& fd = fragment_damping_;
   if (!fd.on) return y;
   y.on = true;
-  y.family = ps_.state(fd.family);
+  y.family = ps_.id_state(fd.family);
   y.birth = ps_.state(fd.birth);
   y.time = fd.time;
   y.local = fd.local;

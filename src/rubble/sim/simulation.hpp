@@ -160,7 +160,7 @@ public:
   /// Elastic energy held by each particle in its contacts at the last force evaluation [J].
   [[nodiscard]] const double* strain_energy() const { return strain_.data(); }
   [[nodiscard]] bool strain_energy_enabled() const { return !shear_fraction_.empty(); }
-  /// Young fragments of one breakage (same value of state field `family`, non-zero, born at
+  /// Young fragments of one breakage (same value of id field `family`, non-zero, born at
   /// `birth` less than `time` ago) meet through sibling_contact() with a spring scale that
   /// rises linearly from 1 - local_strength to 1 over `time`. Needs the strain energy on.
   /// `global_strength` g: every other contact of a fragment younger than `time` (with other

@@ -12,7 +12,7 @@
 namespace rubble {
 
 struct YoungFragments {
-  const double* family = nullptr; ///< per particle: the id of the mother it broke from (0: none)
+  const ParticleId* family = nullptr; ///< per particle: the id of the mother it broke from (0: none)
   const double* birth = nullptr;  ///< per particle: when it was born [s]
   double time = 0;    ///< the damping time [s]
   double local = 1;   ///< local strength: sibling springs rise from 1 - local to 1 over `time`
