@@ -26,13 +26,13 @@ struct WallElement {
   WallKind kind = WallKind::Plane;
   MaterialId material = 0;
   WallElementId id = 0;
-  std::uint32_t group = 0; ///< surface the element belongs to (plate, mesh)
-  std::uint32_t part = 0;  ///< machine part whose motion moves the element (0: fixed)
+  SurfaceGroup group = 0; ///< surface the element belongs to (plate, mesh)
+  PartIndex part = 0;     ///< machine part whose motion moves the element (0: fixed)
   /// triangle: element index of the neighbour across edge ab, bc, ca (kNoElement: a boundary
   /// or non-manifold edge); first incident-triangle slot of vertices a, b, c in the
   /// simulation's vertex table
-  std::uint32_t nbr[3] = {kNoElement, kNoElement, kNoElement};
-  std::uint32_t vtx[3] = {kNoElement, kNoElement, kNoElement};
+  WallSlot nbr[3] = {kNoElement, kNoElement, kNoElement};
+  VertexIndex vtx[3] = {kNoElement, kNoElement, kNoElement};
   Vec3 point;    ///< plane: a point on it; triangle: vertex a
   Vec3 normal;   ///< plane: unit normal to the particle side; triangle: unit face normal
   Vec3 b, c;     ///< triangle: vertices b and c
@@ -48,6 +48,13 @@ template <class Archive> void serialize(Archive& ar, WallElement& e) {
 
 /// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
 /// `which` gives the vertex (0 a, 1 b, 2 c) or the edge (0 ab, 1 bc, 2 ca) for those features.
+/// Area of the triangle (a, b, c) [m^2].
+RUBBLE_HD double triangle_area(Vec3 a, Vec3 b, Vec3 c) { return 0.5 * norm(cross(b - a, c - a)); }
+/// Area of a triangle wall element (0 for a plane) [m^2].
+RUBBLE_HD double element_area(const WallElement& w) {
+  return w.kind == WallKind::Triangle ? triangle_area(w.point, w.b, w.c) : 0.0;
+}
+
 RUBBLE_HD Vec3 closest_point_on_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c, Feature& f, int& which) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = dot(ab, ap), d2 = dot(ac, ap);

@@ -13,6 +13,7 @@
 #include "rubble/io/scenario_machine.hpp"
 #include "rubble/geometry/generator_table.hpp"
 #include "rubble/geometry/obj.hpp"
+#include "rubble/geometry/wall.hpp"
 #include "rubble/io/yaml_node.hpp"
 
 namespace rubble {
@@ -191,9 +192,8 @@ GeometrySpec read_geometry(const YNode& g, const Scenario& s) {
     const auto cs = g.at("corners").items();
     if (cs.size() != need) g.at("corners").fail(fmt::format("a {} needs {} corners, got {}", out.type, need, cs.size()));
     for (const auto& c : cs) out.corners.push_back(c.vec3(Dimension::Length));
-    auto area2 = [](Vec3 a, Vec3 b, Vec3 c) { return norm(cross(b - a, c - a)); };
-    if (!(area2(out.corners[0], out.corners[1], out.corners[2]) > 0) ||
-        (need == 4 && !(area2(out.corners[0], out.corners[2], out.corners[3]) > 0)))
+    if (!(triangle_area(out.corners[0], out.corners[1], out.corners[2]) > 0) ||
+        (need == 4 && !(triangle_area(out.corners[0], out.corners[2], out.corners[3]) > 0)))
       g.at("corners").fail("the corners are collinear: the element has no area");
     if (need == 4) {
       const Vec3 n = cross(out.corners[1] - out.corners[0], out.corners[2] - out.corners[0]);

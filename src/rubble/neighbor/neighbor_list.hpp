@@ -105,15 +105,15 @@ public:
 
   // CSR pair list
   [[nodiscard]] std::size_t num_particles() const { return begin_.empty() ? 0 : begin_.size() - 1; }
-  const Index* begin() const { return begin_.data(); }
-  const Index* partner() const { return partner_.data(); }
+  const ListOffset* begin() const { return begin_.data(); } ///< pairs of particle i: [begin[i], begin[i+1])
+  const Index* partner() const { return partner_.data(); }   ///< by list offset: the partner's index
   Vec3* shear() { return shear_.data(); }
   const Vec3* shear() const { return shear_.data(); }
   Vec3* rolling() { return roll_.empty() ? nullptr : roll_.data(); }
   [[nodiscard]] std::size_t num_pairs() const { return partner_.size(); }
   // CSR wall list
-  const Index* wall_begin() const { return wbegin_.data(); }
-  const Index* wall_element() const { return welem_.data(); }
+  const ListOffset* wall_begin() const { return wbegin_.data(); }
+  const WallSlot* wall_element() const { return welem_.data(); } ///< by wall-pair offset
   Vec3* wall_shear() { return wshear_.data(); }
   const Vec3* wall_shear() const { return wshear_.data(); }
   Vec3* wall_rolling() { return wroll_.empty() ? nullptr : wroll_.data(); }
@@ -121,9 +121,9 @@ public:
   // chunks and cross slots
   [[nodiscard]] std::size_t chunk_size() const { return cfg_.chunk_size; }
   [[nodiscard]] std::size_t num_chunks() const { return chunk_slot_begin_.empty() ? 0 : chunk_slot_begin_.size() - 1; }
-  const Index* chunk_slot_begin() const { return chunk_slot_begin_.data(); }
-  const Index* gather_begin() const { return gather_begin_.data(); }
-  const Index* gather_slot() const { return gather_slot_.data(); }
+  const ListOffset* chunk_slot_begin() const { return chunk_slot_begin_.data(); }
+  const ListOffset* gather_begin() const { return gather_begin_.data(); }
+  const ListOffset* gather_slot() const { return gather_slot_.data(); }
   Vec3* cross_force() { return cross_f_.data(); }
   const Vec3* cross_force() const { return cross_f_.data(); }
   Vec3* cross_torque() { return cross_t_.data(); }

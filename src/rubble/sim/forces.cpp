@@ -58,21 +58,24 @@ struct Bodies {
 };
 /// The pair list and its histories.
 struct PairList {
-  const Index *begin, *partner;
+  const ListOffset* begin;
+  const Index* partner;
   Vec3 *shear, *roll;
 };
 /// The wall list, its histories and the surfaces.
 struct WallList {
-  const Index *begin, *element;
+  const ListOffset* begin;
+  const WallSlot* element;
   Vec3 *shear, *roll;
   const WallElement* wall;
-  const Index *vtx_begin, *vtx_items; ///< triangles around each welded vertex (CSR)
+  const ListOffset* vtx_begin; ///< triangles around each welded vertex (CSR)
+  const WallSlot* vtx_items;
 };
 /// Cross-chunk slots: a pair whose partner lies in another chunk writes its reaction here.
 struct CrossSlots {
   Vec3 *force, *torque;
   double *energy, *roll;
-  const Index* chunk_begin;
+  const ListOffset* chunk_begin;
 };
 /// Per-particle results: force, torque, strain energy, rolling magnitude.
 struct Results {
@@ -124,53 +127,53 @@ RUBBLE_HD ContactForces sibling_law(const PairParams& pp, const ContactGeometry&
   return SiblingLaw::eval(pp, g, step, LawHistory{});
 }
 
-/// Particle i's contacts with the particles of its list; [a, b) is its chunk.
+/// Particle i's contacts with the particles of its list; [first, end) is its chunk.
 template <class Law, bool Energy>
-[[gnu::always_inline]] inline void pair_contacts(const Bodies B, const PairList L, const CrossSlots X, const Results R,
-                                                 const PairTable T, const LawStep step, const YoungFragments young,
-                                                 const LoopFlags fl, double* audit, Index i, Index a, Index b,
+[[gnu::always_inline]] inline void pair_contacts(const Bodies bodies, const PairList pairs, const CrossSlots cross, const Results out,
+                                                 const PairTable table, const LawStep step, const YoungFragments young,
+                                                 const LoopFlags flags, double* audit, Index i, Index first, Index end,
                                                  Index& slot, Collected& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
-  const PairParams* row = T.row(B.mat[i]);
-  const Vec3 xi = B.x[i];
-  const double ri = B.r[i];
-  for (Index k = L.begin[i]; k < L.begin[i + 1]; ++k) {
-    const Index j = L.partner[k];
-    const bool cross_chunk = j < a || j >= b;
+  const PairParams* row = table.row(bodies.mat[i]);
+  const Vec3 xi = bodies.x[i];
+  const double ri = bodies.r[i];
+  for (Index k = pairs.begin[i]; k < pairs.begin[i + 1]; ++k) {
+    const Index j = pairs.partner[k];
+    const bool cross_chunk = j < first || j >= end;
     ContactGeometry g;
     // the overlap test first, on positions and radii alone: velocities, mass and material of
     // j are loaded only for a contact (about half of the listed pairs)
-    if (!spheres_overlap(xi, B.x[j], ri, B.r[j]) ||
-        !sphere_sphere_geometry(xi, B.x[j], B.v[i], B.v[j], B.w[i], B.w[j], ri, B.r[j], B.m[i], B.m[j], g)) {
+    if (!spheres_overlap(xi, bodies.x[j], ri, bodies.r[j]) ||
+        !sphere_sphere_geometry(xi, bodies.x[j], bodies.v[i], bodies.v[j], bodies.w[i], bodies.w[j], ri, bodies.r[j], bodies.m[i], bodies.m[j], g)) {
       // contact ended (or never began): its history restarts from zero. Written only when
       // non-zero so that the lines of idle pairs stay clean in cache.
-      if (fl.advance) {
-        if (!(L.shear[k] == Vec3{})) L.shear[k] = Vec3{};
-        if constexpr (kRollHistory) L.roll[k] = Vec3{};
+      if (flags.advance) {
+        if (!(pairs.shear[k] == Vec3{})) pairs.shear[k] = Vec3{};
+        if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
       }
       if (cross_chunk) {
-        X.force[slot] = X.torque[slot] = Vec3{};
-        if constexpr (Energy) X.energy[slot] = 0;
-        if constexpr (kImplicitRoll) X.roll[slot] = 0;
+        cross.force[slot] = cross.torque[slot] = Vec3{};
+        if constexpr (Energy) cross.energy[slot] = 0;
+        if constexpr (kImplicitRoll) cross.roll[slot] = 0;
         ++slot;
       }
       continue;
     }
-    const PairParams& pp = row[B.mat[j]];
+    const PairParams& pp = row[bodies.mat[j]];
     ContactForces cfo;
     double age = 0;
-    if (fl.young && young.siblings(i, j, age)) {
-      if (fl.advance) {
-        L.shear[k] = Vec3{};
-        if constexpr (kRollHistory) L.roll[k] = Vec3{};
+    if (flags.young && young.siblings(i, j, age)) {
+      if (flags.advance) {
+        pairs.shear[k] = Vec3{};
+        if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
       }
       cfo = sibling_law(pp, g, step, young.spring_scale(age), young.spring_rate());
     } else {
-      cfo = Law::eval(pp, g, step, LawHistory{L.shear + k, kRollHistory ? L.roll + k : nullptr});
+      cfo = Law::eval(pp, g, step, LawHistory{pairs.shear + k, kRollHistory ? pairs.roll + k : nullptr});
       if (young.global_on && young.young(age = young.age(i, j))) scale_contact(cfo, young.factor(age), young.factor_rate());
     }
-    if (fl.audit) *audit += absorbed(cfo, g, step.dt);
+    if (flags.audit) *audit += absorbed(cfo, g, step.dt);
     acc.f += cfo.force_i;
     acc.t += cfo.torque_i;
     if constexpr (kImplicitRoll) acc.roll += cfo.roll_i;
@@ -181,29 +184,29 @@ template <class Law, bool Energy>
       ej = pp.share_n_j * en + pp.share_t_j * cfo.energy_t;
     }
     if (cross_chunk) {
-      X.force[slot] = -cfo.force_i;
-      X.torque[slot] = cfo.torque_j;
-      if constexpr (Energy) X.energy[slot] = ej;
-      if constexpr (kImplicitRoll) X.roll[slot] = cfo.roll_j;
+      cross.force[slot] = -cfo.force_i;
+      cross.torque[slot] = cfo.torque_j;
+      if constexpr (Energy) cross.energy[slot] = ej;
+      if constexpr (kImplicitRoll) cross.roll[slot] = cfo.roll_j;
       ++slot;
     } else {
-      R.f[j] -= cfo.force_i;
-      R.t[j] += cfo.torque_j;
-      if constexpr (Energy) R.strain[j] += ej;
-      if constexpr (kImplicitRoll) R.roll_mag[j] += cfo.roll_j;
+      out.f[j] -= cfo.force_i;
+      out.t[j] += cfo.torque_j;
+      if constexpr (Energy) out.strain[j] += ej;
+      if constexpr (kImplicitRoll) out.roll_mag[j] += cfo.roll_j;
     }
   }
 }
 
 /// Particle i's contacts with the walls of its list; `chunk` is its chunk's index.
 template <class Law, bool Energy>
-[[gnu::always_inline]] inline void wall_contacts(const Bodies B, const WallList W, const PairTable T,
-                                                 const PartSums P, const Observers O, const LawStep step,
-                                                 const YoungFragments young, const LoopFlags fl, std::size_t chunk,
+[[gnu::always_inline]] inline void wall_contacts(const Bodies bodies, const WallList walls, const PairTable table,
+                                                 const PartSums parts, const Observers obs, const LawStep step,
+                                                 const YoungFragments young, const LoopFlags flags, std::size_t chunk,
                                                  Index i, Collected& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
-  const Index wk0 = W.begin[i], wk1 = W.begin[i + 1];
+  const Index wk0 = walls.begin[i], wk1 = walls.begin[i + 1];
   if (wk0 == wk1) return;
   // rules in sim/wall_contact.hpp: pass 1 decides which contacts count; pass 2 hands the
   // spring of a contact that just ended to a new one on the same surface (a particle moving
@@ -212,70 +215,70 @@ template <class Law, bool Energy>
   Vec3 hcp[kMaxW];
   double hd[kMaxW];
   bool hon[kMaxW];
-  WallContactFilter filter(B.r[i]);
+  WallContactFilter filter(bodies.r[i]);
   auto classify = [&](Index k, Vec3& cp, double& d) {
-    return filter.counts(W.wall, W.element[k], B.x[i], cp, d, W.vtx_begin, W.vtx_items);
+    return filter.counts(walls.wall, walls.element[k], bodies.x[i], cp, d, walls.vtx_begin, walls.vtx_items);
   };
   const int nh = static_cast<int>(std::min<Index>(wk1 - wk0, kMaxW));
   for (int q = 0; q < nh; ++q) hon[q] = classify(wk0 + q, hcp[q], hd[q]);
-  if (fl.advance)
+  if (flags.advance)
     for (int q = 0; q < nh; ++q) {
       const Index kq = wk0 + q;
-      if (!hon[q] || !(W.shear[kq] == Vec3{}) || W.wall[W.element[kq]].kind != WallKind::Triangle) continue;
+      if (!hon[q] || !(walls.shear[kq] == Vec3{}) || walls.wall[walls.element[kq]].kind != WallKind::Triangle) continue;
       for (int s2 = 0; s2 < nh; ++s2) {
         const Index ks = wk0 + s2;
-        if (hon[s2] || W.shear[ks] == Vec3{} || W.wall[W.element[ks]].group != W.wall[W.element[kq]].group) continue;
-        W.shear[kq] = W.shear[ks];
-        W.shear[ks] = Vec3{};
+        if (hon[s2] || walls.shear[ks] == Vec3{} || walls.wall[walls.element[ks]].group != walls.wall[walls.element[kq]].group) continue;
+        walls.shear[kq] = walls.shear[ks];
+        walls.shear[ks] = Vec3{};
         if constexpr (kRollHistory) {
-          W.roll[kq] = W.roll[ks];
-          W.roll[ks] = Vec3{};
+          walls.roll[kq] = walls.roll[ks];
+          walls.roll[ks] = Vec3{};
         }
         break;
       }
     }
   const double age = young.global_on ? young.age(i) : 0.0;
   const bool young_i = young.global_on && young.young(age);
-  const PairParams* row = T.row(B.mat[i]);
+  const PairParams* row = table.row(bodies.mat[i]);
   for (Index k = wk0; k < wk1; ++k) {
     const int q = static_cast<int>(k - wk0);
     Vec3 cp;
     double d;
     const bool on = q < kMaxW ? (cp = hcp[q], d = hd[q], hon[q]) : classify(k, cp, d);
     if (!on) {
-      if (fl.advance) {
-        W.shear[k] = Vec3{};
-        if constexpr (kRollHistory) W.roll[k] = Vec3{};
+      if (flags.advance) {
+        walls.shear[k] = Vec3{};
+        if constexpr (kRollHistory) walls.roll[k] = Vec3{};
       }
-      if (fl.wear) O.wear_slot[3 * k] = O.wear_slot[3 * k + 1] = O.wear_slot[3 * k + 2] = 0;
+      if (flags.wear) obs.wear_slot[3 * k] = obs.wear_slot[3 * k + 1] = obs.wear_slot[3 * k + 2] = 0;
       continue;
     }
-    const WallElement& we = W.wall[W.element[k]];
-    const bool moves = P.moving[we.part] != 0;
-    const RigidState& pose = P.pose[we.part];
+    const WallElement& we = walls.wall[walls.element[k]];
+    const bool moves = parts.moving[we.part] != 0;
+    const RigidState& pose = parts.pose[we.part];
     ContactGeometry g;
-    sphere_wall_geometry(wall_contact_normal(we, B.x[i], cp, d), d, B.v[i], B.w[i], B.r[i], B.m[i], moves,
+    sphere_wall_geometry(wall_contact_normal(we, bodies.x[i], cp, d), d, bodies.v[i], bodies.w[i], bodies.r[i], bodies.m[i], moves,
                          moves ? point_velocity(pose, cp) : Vec3{}, pose.w, g);
     const PairParams& pw = row[we.material];
-    ContactForces cfo = Law::eval(pw, g, step, LawHistory{W.shear + k, kRollHistory ? W.roll + k : nullptr});
+    ContactForces cfo = Law::eval(pw, g, step, LawHistory{walls.shear + k, kRollHistory ? walls.roll + k : nullptr});
     if (young_i) scale_contact(cfo, young.factor(age), young.factor_rate());
-    if (fl.audit) O.audit_chunk[chunk] += absorbed(cfo, g, step.dt);
+    if (flags.audit) obs.audit_chunk[chunk] += absorbed(cfo, g, step.dt);
     acc.f += cfo.force_i;
     acc.t += cfo.torque_i;
     if constexpr (kImplicitRoll) acc.roll += cfo.roll_i;
     if constexpr (Energy) acc.strain += pw.share_n_i * (cfo.energy_n + cfo.energy_approach) + pw.share_t_i * cfo.energy_t;
     // the part's sums: force, and torque about the origin
-    Vec3* pa = P.acc + 2 * (chunk * P.np + we.part);
+    Vec3* pa = parts.acc + 2 * (chunk * parts.np + we.part);
     pa[0] -= cfo.force_i;
-    pa[1] -= cross(B.x[i], cfo.force_i) + cfo.torque_i;
-    if (fl.wear) {
+    pa[1] -= cross(bodies.x[i], cfo.force_i) + cfo.torque_i;
+    if (flags.wear) {
       const double vn = dot(g.v_rel, g.n);
       const Vec3 vt = g.v_rel - vn * g.n;
       const Vec3 ft = cfo.force_i + cfo.normal_force * g.n;
-      double* ws = O.wear_slot + 3 * k;
+      double* ws = obs.wear_slot + 3 * k;
       ws[0] = std::fabs(cfo.normal_force * vn) * step.dt;
       ws[1] = std::fabs(dot(ft, vt)) * step.dt;
-      ws[2] = O.archard * std::fabs(cfo.normal_force) * norm(vt) * step.dt;
+      ws[2] = obs.archard * std::fabs(cfo.normal_force) * norm(vt) * step.dt;
     }
   }
 }
@@ -288,37 +291,37 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
   // reached through a pointer to this frame
 #pragma omp parallel
   {
-  const Bodies B = c.bodies;
-  const PairList L = c.pairs;
-  const WallList W = c.walls;
-  const CrossSlots X = c.cross;
-  const Results R = c.out;
-  const PairTable T = c.table;
-  const PartSums P = c.parts;
-  const Observers O = c.obs;
+  const Bodies bodies = c.bodies;
+  const PairList pairs = c.pairs;
+  const WallList walls = c.walls;
+  const CrossSlots cross = c.cross;
+  const Results out = c.out;
+  const PairTable table = c.table;
+  const PartSums parts = c.parts;
+  const Observers obs = c.obs;
   const LawStep step = c.step;
   const YoungFragments young = c.young;
-  const LoopFlags fl = c.flags;
+  const LoopFlags flags = c.flags;
   const std::size_t n = c.n, ch = c.chunk_size, nc = c.chunks;
 #pragma omp for schedule(dynamic, 1)
   for (std::size_t chunk = 0; chunk < nc; ++chunk) {
-    const Index a = static_cast<Index>(chunk * ch);
-    const Index b = static_cast<Index>(std::min(n, (chunk + 1) * ch));
-    for (Index i = a; i < b; ++i) R.f[i] = R.t[i] = Vec3{};
+    const Index first = static_cast<Index>(chunk * ch);
+    const Index end = static_cast<Index>(std::min(n, (chunk + 1) * ch));
+    for (Index i = first; i < end; ++i) out.f[i] = out.t[i] = Vec3{};
     if constexpr (Energy)
-      for (Index i = a; i < b; ++i) R.strain[i] = 0;
+      for (Index i = first; i < end; ++i) out.strain[i] = 0;
     if constexpr (kImplicitRoll)
-      for (Index i = a; i < b; ++i) R.roll_mag[i] = 0;
-    Index slot = X.chunk_begin[chunk];
-    double* audit = O.audit_chunk + chunk;
-    for (Index i = a; i < b; ++i) {
+      for (Index i = first; i < end; ++i) out.roll_mag[i] = 0;
+    Index slot = cross.chunk_begin[chunk];
+    double* audit = obs.audit_chunk + chunk;
+    for (Index i = first; i < end; ++i) {
       Collected acc;
-      pair_contacts<Law, Energy>(B, L, X, R, T, step, young, fl, audit, i, a, b, slot, acc);
-      wall_contacts<Law, Energy>(B, W, T, P, O, step, young, fl, chunk, i, acc);
-      R.f[i] += acc.f;
-      R.t[i] += acc.t;
-      if constexpr (Energy) R.strain[i] += acc.strain;
-      if constexpr (kImplicitRoll) R.roll_mag[i] += acc.roll;
+      pair_contacts<Law, Energy>(bodies, pairs, cross, out, table, step, young, flags, audit, i, first, end, slot, acc);
+      wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, i, acc);
+      out.f[i] += acc.f;
+      out.t[i] += acc.t;
+      if constexpr (Energy) out.strain[i] += acc.strain;
+      if constexpr (kImplicitRoll) out.roll_mag[i] += acc.roll;
     }
   }
   }

@@ -280,7 +280,7 @@ nlohmann::json parts_summary(const Simulation& sim, const std::vector<std::vecto
         vol += wear[e].volume;
         en += wear[e].normal_energy;
         et += wear[e].shear_energy;
-        const double area = 0.5 * norm(cross(walls[e].b - walls[e].point, walls[e].c - walls[e].point));
+        const double area = element_area(walls[e]);
         depth = std::max(depth, wear[e].volume / area);
       }
       j["wear_volume_m3"] = vol;
@@ -321,7 +321,7 @@ void write_walls_vtu(const std::string& path, const Simulation& sim, Vec3 lo, Ve
       const auto b = static_cast<std::uint32_t>(verts.size());
       verts.insert(verts.end(), {w.point, w.b, w.c});
       tris.push_back({b, b + 1, b + 2});
-      area = 0.5 * norm(cross(w.b - w.point, w.c - w.point));
+      area = element_area(w);
     }
     for (std::size_t k = before; k < tris.size(); ++k) {
       wall_id.push_back(static_cast<std::int64_t>(w.id));

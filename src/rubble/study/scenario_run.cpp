@@ -18,6 +18,7 @@
 
 #include "rubble/analysis/size_distribution.hpp"
 #include "rubble/analysis/stabilisation.hpp"
+#include "rubble/contact/pair_params.hpp"
 #include "rubble/core/error.hpp"
 #include "rubble/geometry/generator_table.hpp"
 #include "rubble/geometry/obj.hpp"
@@ -161,8 +162,7 @@ void ScenarioRun::check_fragment_time_step() {
     double estar = 0;
     for (MaterialId b = 0; b < sc_.materials.size(); ++b) {
       const Material& o = sc_.materials[b];
-      estar = std::max(estar, 1.0 / ((1 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus +
-                                     (1 - o.poisson_ratio * o.poisson_ratio) / o.youngs_modulus));
+      estar = std::max(estar, effective_modulus(m.youngs_modulus, m.poisson_ratio, o.youngs_modulus, o.poisson_ratio));
     }
     const double r = 0.5 * d, mass = m.density * 4.0 / 3.0 * M_PI * r * r * r;
     const double tc = 2.868 * std::pow(mass * mass / (r * estar * estar * vmax), 0.2);
