@@ -28,9 +28,10 @@ struct Collected {
 };
 
 /// Energy a contact dissipates in this step (the energy-audit observer): the law's dashpots
-/// and Coulomb sliding, and the work the rolling torques take from the two bodies, -(tau_i . w_i + tau_j . w_j) (the
-/// tangential force's torques are part of v_rel). On a wall the reaction -tau_i goes to the
-/// part, whose drive work counts it, so the rolling loss there is -tau_i . (w_i - w_part).
+/// and Coulomb sliding, and the work the rolling torques take from the two bodies,
+/// -(tau_i . w_i + tau_j . w_j) (the tangential force's torques are part of v_rel). On a wall
+/// the reaction -tau_i goes to the part, whose drive work counts it, so the rolling loss
+/// there is -tau_i . (w_i - w_part).
 RUBBLE_HD double absorbed(const ContactForces& cf, const ContactGeometry& g, double dt) {
   const Vec3 nxft = cross(g.n, cf.force_i + cf.normal_force * g.n);
   const Vec3 roll_i = cf.torque_i - g.arm_i * nxft;
@@ -38,7 +39,6 @@ RUBBLE_HD double absorbed(const ContactForces& cf, const ContactGeometry& g, dou
                                            : dot(roll_i, g.w_i) + dot(cf.torque_j - g.arm_j * nxft, g.w_j);
   return (cf.dissipation - p_roll) * dt;
 }
-
 
 /// The run-time switches of the loop.
 struct LoopFlags {
