@@ -345,7 +345,11 @@ void Simulation::step() {
   const Vec3* x0 = nl_.reference_positions();
   const bool have_ref = nl_.num_particles() == n;
   double disp2 = 0;
-#pragma omp parallel for reduction(max : disp2) schedule(static)
+  // dynamic, as the second kick below and the force loop: a static split leaves a thread
+  // waiting for one that another process descheduled (issue 11: on bed_10k with two busy
+  // processes beside it, --threads 2 went from 2.0e6 to 3.5e6 PS/s; quiet, from 9.4e6 to 1.2e7,
+  // as five 2048-particle chunks no longer split 3:2)
+#pragma omp parallel for reduction(max : disp2) schedule(dynamic, 1024)
   for (std::size_t i = 0; i < n; ++i) {
     v[i] += hdt * (im[i] * f[i] + g);
     w[i] += (hdt * ii[i]) * t[i];
@@ -384,7 +388,7 @@ void Simulation::step() {
   const bool audit_roll = roll && audit_on_;
   if (audit_roll) roll_loss_chunk_.assign(nc, 0.0);
   double* rloss = roll_loss_chunk_.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t c = 0; c < nc; ++c) {
     const std::size_t i1 = std::min(nn, (c + 1) * ch);
     for (std::size_t i = c * ch; i < i1; ++i) {
