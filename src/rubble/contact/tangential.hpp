@@ -18,11 +18,13 @@ namespace rubble {
 
 struct MindlinTangential {
   static constexpr std::string_view name = "mindlin";
+  /// S_t = 8 G* sqrt(R* delta) [N/m]
+  RUBBLE_HD static double stiffness(const PairParams& p, double sqrt_rd) { return 8.0 * p.g_eff * sqrt_rd; }
   RUBBLE_HD static TangentialPart eval(const PairParams& p, const ContactGeometry& g, const NormalPart& n,
                                        const DampingPart& d, double fn, Vec3 vt, const LawStep& step,
                                        Vec3* shear) {
     TangentialPart out;
-    out.st = 8.0 * p.g_eff * n.sqrt_rd;
+    out.st = stiffness(p, n.sqrt_rd);
     Vec3 xi = rotate_into_plane(*shear, g.n);
     if (step.advance) xi += step.dt * vt;
     Vec3 ft = (-out.st) * xi - d.eta_t * vt;

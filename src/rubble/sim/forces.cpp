@@ -40,9 +40,10 @@ RUBBLE_HD double absorbed(const ContactForces& cf, const ContactGeometry& g, dou
   return (cf.dissipation - p_roll) * dt;
 }
 
-/// The run-time switches of the loop.
+/// The observers a run may switch on (the step's `advance` and the young fragments' `on` are
+/// the loop's other run-time switches).
 struct LoopFlags {
-  bool advance, young, audit, wear;
+  bool audit, wear;
 };
 
 // What the loop reads and writes, in small views by role; the pieces below take them by value.
@@ -148,7 +149,7 @@ template <class Law, bool Energy>
         !sphere_sphere_geometry(xi, bodies.x[j], bodies.v[i], bodies.v[j], bodies.w[i], bodies.w[j], ri, bodies.r[j], bodies.m[i], bodies.m[j], g)) {
       // contact ended (or never began): its history restarts from zero. Written only when
       // non-zero so that the lines of idle pairs stay clean in cache.
-      if (flags.advance) {
+      if (step.advance) {
         if (!(pairs.shear[k] == Vec3{})) pairs.shear[k] = Vec3{};
         if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
       }
@@ -163,8 +164,8 @@ template <class Law, bool Energy>
     const PairParams& pp = row[bodies.mat[j]];
     ContactForces cfo;
     double age = 0;
-    if (flags.young && young.siblings(i, j, age)) {
-      if (flags.advance) {
+    if (young.on && young.siblings(i, j, age)) {
+      if (step.advance) {
         pairs.shear[k] = Vec3{};
         if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
       }
@@ -221,7 +222,7 @@ template <class Law, bool Energy>
   };
   const int nh = static_cast<int>(std::min<Index>(wk1 - wk0, kMaxW));
   for (int q = 0; q < nh; ++q) hon[q] = classify(wk0 + q, hcp[q], hd[q]);
-  if (flags.advance)
+  if (step.advance)
     for (int q = 0; q < nh; ++q) {
       const Index kq = wk0 + q;
       if (!hon[q] || !(walls.shear[kq] == Vec3{}) || walls.wall[walls.element[kq]].kind != WallKind::Triangle) continue;
@@ -246,7 +247,7 @@ template <class Law, bool Energy>
     double d;
     const bool on = q < kMaxW ? (cp = hcp[q], d = hd[q], hon[q]) : classify(k, cp, d);
     if (!on) {
-      if (flags.advance) {
+      if (step.advance) {
         walls.shear[k] = Vec3{};
         if constexpr (kRollHistory) walls.roll[k] = Vec3{};
       }
@@ -381,7 +382,7 @@ void Simulation::compute_forces(bool advance) {
   c.step.dt = cfg_.dt;
   c.step.advance = advance;
   c.young = young_fragments();
-  c.flags = {advance, c.young.on, audit_on_, wear_on_};
+  c.flags = {audit_on_, wear_on_};
   static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumContactLaws>{});
   kLoops[static_cast<std::size_t>(cfg_.rolling)][energy ? 1 : 0](c);
 }

@@ -558,7 +558,7 @@ Diagnostics Simulation::diagnostics() const {
   const YoungFragments young = young_fragments();
   // St |xi|^2 / 2 with St = 8 G* sqrt(R* delta)
   auto tangential = [](const PairParams& p, const ContactGeometry& g, Vec3 xi) {
-    return 0.5 * 8.0 * p.g_eff * std::sqrt(g.r_eff * g.overlap) * norm2(xi);
+    return 0.5 * MindlinTangential::stiffness(p, std::sqrt(g.r_eff * g.overlap)) * norm2(xi);
   };
   struct Sums {
     double elastic = 0, max_ratio = 0;
