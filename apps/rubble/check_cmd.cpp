@@ -3,16 +3,19 @@
 // printed: particle counts per material and size, the Rayleigh and impact checks, the machine's
 // parts, the expected cost. Nothing is written.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <numbers>
 
 #include <fmt/format.h>
+#include <omp.h>
 #include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
 #include "rubble/core/error.hpp"
+#include "rubble/core/random.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/xyz_reader.hpp"
 #include "rubble/study/calibrate.hpp"
@@ -105,6 +108,53 @@ double report_scenario(const Scenario& sc, bool quiet) {
   return steps * (static_cast<double>(initial) + 0.5 * fed_particles);
 }
 
+/// This machine's speed now, in particle-steps per second on one thread: a short calibration
+/// run (about a second) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
+/// with its contact and rolling model, touching on a cubic lattice on a floor, stirred with
+/// random velocities of 0.5 m/s so that its lists are rebuilt every few tens of steps, as in
+/// a moving charge. It measures what a fixed rate cannot: this CPU, and whatever else is
+/// running on it now. A crushing charge with breakage costs more per particle-step than this
+/// (docs/benchmarks.md gives measured rates of both kinds).
+double measured_rate(const Scenario& sc) {
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  SimConfig cfg;
+  cfg.rolling = sc.rolling;
+  cfg.limit_damping = sc.limit_damping;
+  const Material& m = sc.materials[0];
+  const double r = 5e-3;
+  cfg.dt = 0.2 * rayleigh_time(r, m);
+  Simulation sim(sc.materials, cfg);
+  sim.add_plane({0, 0, 0}, {0, 0, 1}, m.name);
+  const int k = 16;
+  const double a = 2 * r * (1 - 1e-3);
+  const CounterRng rng(2027, 0);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j)
+      for (int l = 0; l < k; ++l) {
+        double u[4];
+        rng.uniform4(static_cast<std::uint64_t>((i * k + j) * k + l), u);
+        ParticleInit q;
+        q.position = {(i + 0.5) * a, (j + 0.5) * a, r + l * a};
+        q.velocity = {u[0] - 0.5, u[1] - 0.5, u[2] - 0.5};
+        q.radius = r;
+        q.material = 0;
+        q.density = m.density;
+        sim.add_particle(q);
+      }
+  sim.run(20);
+  std::size_t steps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double wall = 0;
+  while (wall < 0.5 || steps < 100) {
+    sim.run(50);
+    steps += 50;
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  omp_set_num_threads(threads);
+  return static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / wall;
+}
+
 /// Builds and sets up what a run builds before its first step (meshes and generators placed,
 /// particle files, feeders, parts and hinges, breakage and its step checks, measurements, the
 /// checkpoint given with --restart); throws what the run would throw. Prints the parts.
@@ -170,8 +220,10 @@ int check_study(const std::string& file, const std::string& profile) {
                  sc.breakage.enabled ? " (before breakage adds fragments)" : "");
     }
   }
-  fmt::print("  expected cost: about {:.3g} particle-steps, {:.0f} core-hours at 3e6 particle-steps/s per core\n", total,
-             total / 3e6 / 3600);
+  const double rate = measured_rate(load_scenario(runs.front().scenario_file, runs.front().set));
+  fmt::print("  expected cost: about {:.3g} particle-steps, {:.2g} core-hours at {:.3g} particle-steps/s per core (measured "
+             "now on a probe bed)\n",
+             total, total / rate / 3600, rate);
   return 0;
 }
 
@@ -197,9 +249,10 @@ int check_calibration(const std::string& file, const std::string& profile) {
   }
   const double evals = spec.method == "grid" ? std::pow(spec.grid, static_cast<double>(spec.parameters.size()))
                                              : spec.budget + (spec.scan ? 8.0 * static_cast<double>(spec.parameters.size()) : 0.0);
+  const double rate = measured_rate(load_scenario(spec.stands[0].file, study::overrides_at(spec, 0, start)));
   fmt::print("  expected cost: about {:.0f} evaluations (with the scans), {:.3g} particle-steps, {:.2g} h on {} cores "
-             "at 3e6 particle-steps/s per core\n",
-             evals, evals * per_eval, evals * per_eval / 3e6 / 3600 / spec.cores, spec.cores);
+             "at {:.3g} particle-steps/s per core (measured now on a probe bed)\n",
+             evals, evals * per_eval, evals * per_eval / rate / 3600 / spec.cores, spec.cores, rate);
   return 0;
 }
 
@@ -219,7 +272,10 @@ int check_file(const std::string& file, const std::vector<std::string>& sets, co
   fmt::print("{}: scenario '{}' is valid\n", file, sc.name);
   const double ps = report_scenario(sc, false);
   probe_setup(sc, restart, false);
-  fmt::print("  expected cost: about {:.3g} particle-steps, {:.0f} s at 3e6 particle-steps/s per core\n", ps, ps / 3e6);
+  const double rate = measured_rate(sc);
+  fmt::print("  expected cost: about {:.3g} particle-steps, {:.0f} s at {:.3g} particle-steps/s per core (measured now "
+             "on a probe bed{})\n",
+             ps, ps / rate, rate, sc.breakage.enabled ? "; breakage adds fragments and costs more" : "");
   fmt::print("  set-up: everything a run builds before its first step was built and checked\n");
   return 0;
 }

@@ -37,6 +37,7 @@ struct RunCliOptions {
   int replicates = 1;
   std::string restart;
   bool quiet = false;
+  bool fixed_threads = false; ///< keep --threads throughout (no ThreadGovernor)
 };
 /// `rubble run`: 0 on success, 130 when stopped by a signal (after writing a checkpoint).
 int run_scenario(const RunCliOptions& o);

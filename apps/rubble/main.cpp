@@ -98,7 +98,10 @@ int main(int argc, char** argv) {
   r->add_option("file", run.file, "scenario file")->required();
   r->add_option("--out", run.out, "results folder (default rubble-out/<scenario name>)");
   r->add_option("--set", run.sets, "override a value: path.to.key=value (repeatable)");
-  r->add_option("--threads", run.threads, "OpenMP threads (0: default)")->check(integer_at_least(0));
+  r->add_option("--threads", run.threads, "OpenMP threads (0: default); with more than one, a run that finds them "
+                                          "slower than one thread (a shared machine) uses one until that changes")
+      ->check(integer_at_least(0));
+  r->add_flag("--fixed-threads", run.fixed_threads, "use --threads throughout, even where one thread is faster");
   r->add_option("--seed", run.seed, "random seed (overrides the file)")->check(integer_at_least(0));
   r->add_option("--replicates", run.replicates, "runs with seeds seed, seed+1, ...; mean and spread of every figure")
       ->check(integer_in(1, 1000));

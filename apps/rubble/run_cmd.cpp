@@ -63,6 +63,7 @@ int run_scenario(const RunCliOptions& o) {
     ro.restart = o.restart;
     ro.quiet = o.quiet;
     ro.threads = threads;
+    ro.adapt_threads = !o.fixed_threads;
     ro.stop_flag = &g_stop;
     if (!o.quiet)
       fmt::print("rubble run {}: '{}' seed {} -> {} ({} threads)\n", o.file, sc.name, sc.seed, ro.out_dir, threads);

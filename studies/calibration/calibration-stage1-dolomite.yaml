@@ -13,7 +13,7 @@
 #   build/bin/rubble calibrate studies/calibration/calibration-stage1-dolomite.yaml
 # TARGETS: as shipped, rubble's own readings of the stands at Table 5's values, so the
 # calibration must give Table 5 back (an identifiability check). Pouring stand (the mean of
-# seeds 1-3, from make-synthetic-targets.sh): poured 1.0708 kg (sd 0.0461 over the seeds), flow time 0.9754 s (sd 0.1393);
+# seeds 1-3, from make-synthetic-targets.sh): poured 1.1582 kg (sd 0.0462 over the seeds), flow time 1.2402 s (sd 0.0650);
 # Incline (no randomness: one run an evaluation): the sphere rolled at 22.142 deg; the sample
 # that cannot roll slid at 31.248 deg.
 # Put the laboratory's poured mass, flow time and onset angles here instead.
@@ -28,16 +28,20 @@ parameters:
   - {name: mu_s, key: interactions.0.sliding_friction, bounds: [0.1, 0.9], start: 0.3}
   - {name: mu_r, key: interactions.0.rolling_friction, bounds: [0.1, 0.9], start: 0.7, stands: [pour, roll]}
 targets:
-  - {stand: pour, name: poured_mass, summary: measurements.lower.mass_kg, value: 1.0708, uncertainty: 0.027}
-  - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 0.9754, uncertainty: 0.080}
+  - {stand: pour, name: poured_mass, summary: measurements.lower.mass_kg, value: 1.1582, uncertainty: 0.0267}
+  - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 1.2402, uncertainty: 0.0375}
   - {stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: 22.142, uncertainty: 0.1}
   - {stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: 31.248, uncertainty: 0.1}
 objective: uncertainty   # residuals over the targets' uncertainties: the precise incline angles weigh more than the noisy pour
 replicates: 3
 seed: 1
 method: bobyqa
-presearch: 4   # a 4 x 4 grid first (0.1, 0.37, 0.63, 0.9): the optimiser starts at its best
+presearch: 5   # a 5 x 5 grid first (0.1, 0.3, ..., 0.9): the optimiser starts at its best
+presearch_stands: [roll, slide]   # on the inclines alone: 25 points in about 2 min; with the
+                                  # pours, 3 x 3 points took 7.6 min and their best was on the plateau
+                                  # mu_r > mu_s, where BOBYQA stalled (measured 2026-12-17)
 budget: 24
+tolerance: 0.004   # a third of the frictions' uncertainty: finer steps only chase the pour's noise
 cores: 2
 profiles:
   # the pipeline in a few minutes: a smaller sample, one replicate, few evaluations

@@ -13,7 +13,7 @@
 #   build/bin/rubble calibrate studies/calibration/calibration-stage1-sandstone.yaml
 # TARGETS: as shipped, rubble's own readings of the stands at Table 5's values, so the
 # calibration must give Table 5 back (an identifiability check). Pouring stand (the mean of
-# seeds 1-3, from make-synthetic-targets.sh): poured 1.3426 kg (sd 0.1629 over the seeds), flow time 1.1156 s (sd 0.3239);
+# seeds 1-3, from make-synthetic-targets.sh): poured 1.3090 kg (sd 0.0929 over the seeds), flow time 1.2194 s (sd 0.2154);
 # Incline (no randomness: one run an evaluation): the sphere rolled at 11.660 deg; the sample
 # that cannot roll slid at 38.926 deg.
 # Put the laboratory's poured mass, flow time and onset angles here instead.
@@ -28,16 +28,20 @@ parameters:
   - {name: mu_s, key: interactions.1.sliding_friction, bounds: [0.1, 0.9], start: 0.3}
   - {name: mu_r, key: interactions.1.rolling_friction, bounds: [0.1, 0.9], start: 0.7, stands: [pour, roll]}
 targets:
-  - {stand: pour, name: poured_mass, summary: measurements.lower.mass_kg, value: 1.3426, uncertainty: 0.094}
-  - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 1.1156, uncertainty: 0.187}
+  - {stand: pour, name: poured_mass, summary: measurements.lower.mass_kg, value: 1.3090, uncertainty: 0.0536}
+  - {stand: pour, name: flow_time, summary: measurements.lower.flow_time_s, value: 1.2194, uncertainty: 0.1244}
   - {stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: 11.660, uncertainty: 0.1}
   - {stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: 38.926, uncertainty: 0.1}
 objective: uncertainty   # residuals over the targets' uncertainties: the precise incline angles weigh more than the noisy pour
 replicates: 3
 seed: 1
 method: bobyqa
-presearch: 4   # a 4 x 4 grid first (0.1, 0.37, 0.63, 0.9): the optimiser starts at its best
+presearch: 5   # a 5 x 5 grid first (0.1, 0.3, ..., 0.9): the optimiser starts at its best
+presearch_stands: [roll, slide]   # on the inclines alone: 25 points in about 2 min; with the
+                                  # pours, 3 x 3 points took 7.6 min and their best was on the plateau
+                                  # mu_r > mu_s, where BOBYQA stalled (measured 2026-12-17)
 budget: 24
+tolerance: 0.004   # a third of the frictions' uncertainty: finer steps only chase the pour's noise
 cores: 2
 profiles:
   # the pipeline in a few minutes: a smaller sample, one replicate, few evaluations

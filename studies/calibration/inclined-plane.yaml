@@ -35,5 +35,5 @@ geometry:
 particles:
   - {file: incline-sample.xyz, material: dolomite}   # particles.0.material=sandstone for another rock
 measure:
-  - {name: onset, type: onset, part: plate, threshold: 0.2 mm, start: 0.2 s}
+  - {name: onset, type: onset, part: plate, threshold: 0.2 mm, start: 0.2 s, end_run: true}   # the run ends at the onset
 output: {every: 0.05 s, vtk: false, plots: false}

@@ -13,7 +13,7 @@
 # 0.3 s and left to settle until the gate opens at 0.6 s (the fill's kinetic energy is then
 # below 2e-4 J, measured), sliding 150 mm along +x at 0.5 m/s; 2.7 s in all (2.1 s of flow).
 # Step 3e-5 s: 29 % of the Rayleigh time of the smaller class (1.05e-4 s at 9.65 mm; EDEM
-# advises 20-40 %). Cost: one evaluation about 40 s on one core (docs/calibration.md). The ore is set by the calibration files (`feed.0.lithology`); as shipped, the
+# advises 20-40 %). Cost: one run about 29 s on one core (docs/calibration.md). The ore is set by the calibration files (`feed.0.lithology`); as shipped, the
 # paper's mixed ore (40/40/20).
 name: pouring-stand
 seed: 1
@@ -25,7 +25,10 @@ interactions:
   - {materials: [dolomite, sandstone],  restitution: 0.115, sliding_friction: 0.722, rolling_friction: 0.5}
   - {materials: [dolomite, shale],      restitution: 0.115, sliding_friction: 0.662, rolling_friction: 0.5}
   - {materials: [shale, sandstone],     restitution: 0.104, sliding_friction: 0.754, rolling_friction: 0.5}
-contact: {model: hertz_mindlin, rolling: cdt_edem}
+# skin 4 mm (the smaller class's radius; the default is 0.4 of it): the falling ore moves its
+# half-skin in a few steps, and the lists were rebuilt every 13-17 steps; with 4 mm a pour takes
+# 29 s instead of 35 s on one core (measured 2026-12-17, dolomite, seed 1)
+contact: {model: hertz_mindlin, rolling: cdt_edem, skin: 4 mm}
 domain: {min: [-0.25, -0.25, -0.02], max: [0.3, 0.25, 0.7]}
 time: {step: 3e-5 s, end: 2.7 s}
 geometry:

@@ -88,6 +88,10 @@ TEST(Calibration, InclinedPlaneReadsRollingOrSlidingFriction) {
     const double want = std::atan(0.6) * deg;
     EXPECT_GE(o.at("angle_deg").get<double>(), want);
     EXPECT_LE(o.at("angle_deg").get<double>(), want + 0.6);
+    // `end_run`: the run ended at the onset, at the plate's angle then (2 deg/s from 0.2 s)
+    EXPECT_EQ(s.at("ended_by"), "measurement");
+    EXPECT_NEAR(s.at("time_s").get<double>(), o.at("time_s").get<double>(), 1e-12);
+    EXPECT_NEAR(o.at("angle_deg").get<double>(), 2.0 * (o.at("time_s").get<double>() - 0.2), 1e-3);
   }
 }
 
@@ -212,7 +216,9 @@ TEST(Calibration, TwoStandsTogetherRecoverSlidingAndRollingFriction) {
   // plateau that held BOBYQA at mu_s 0.47 without the presearch), after a 4 x 4 presearch the
   // fit must give both back within its reported uncertainty, each narrower than +-0.1; the
   // quadratic fit of the objective must find a minimum, and mu_r may not be set in the stand
-  // where it is fixed.
+  // where it is fixed. A third stand, `again` (the slide once more, standing for an expensive
+  // stand such as the pour), is left out of the presearch (`presearch_stands`): the 16 grid
+  // points run the two others only, in their own folder, and the fit runs all three.
   TempDir dir;
   const std::vector<std::string> common{"time.end=3 s", "geometry.0.motion=[{rotate: {axis: [0, -1, 0], point: [-0.15, 0, 0], speed: 20 deg/s, start: 0.2 s}}]"};
   auto with = [&](std::vector<std::string> more) {
@@ -232,14 +238,17 @@ TEST(Calibration, TwoStandsTogetherRecoverSlidingAndRollingFriction) {
 stands:
   - {{name: roll, file: {0}inclined-plane.yaml, replicates: 1, set: [{1}]}}
   - {{name: slide, file: {0}inclined-plane.yaml, replicates: 1, set: [{1}, "interactions.0.rolling_friction=5"]}}
+  - {{name: again, file: {0}inclined-plane.yaml, replicates: 1, set: [{1}, "interactions.0.rolling_friction=5"]}}
 parameters:
   - {{name: mu_s, key: interactions.0.sliding_friction, bounds: [0.1, 0.9], start: 0.3}}
   - {{name: mu_r, key: interactions.0.rolling_friction, bounds: [0.1, 0.9], start: 0.7, stands: [roll]}}
 targets:
   - {{stand: roll, name: roll_angle, summary: measurements.onset.angle_deg, value: {2:.6f}, uncertainty: 0.1}}
   - {{stand: slide, name: slide_angle, summary: measurements.onset.angle_deg, value: {3:.6f}, uncertainty: 0.1}}
+  - {{stand: again, name: slide_again, summary: measurements.onset.angle_deg, value: {3:.6f}, uncertainty: 0.1}}
 method: bobyqa
 presearch: 4
+presearch_stands: [roll, slide]
 budget: 20
 cores: 2
 )", kCal, quoted(common), roll, slide));
@@ -257,6 +266,16 @@ cores: 2
     EXPECT_LE(std::fabs(v - truth), u) << name;
   }
   EXPECT_TRUE(c.at("quadratic").at("ok").get<bool>()) << c.at("quadratic").dump();
+  // the presearch: 16 points on roll and slide, in presearch/, none of them a fit evaluation
+  const auto& pre = c.at("presearch");
+  EXPECT_EQ(pre.at("evaluations").get<int>(), 16);
+  EXPECT_EQ(pre.at("stands"), nlohmann::json::array({"roll", "slide"}));
+  EXPECT_TRUE(fs::exists(out + "/presearch/evals/e0015-slide-r1/summary.json"));
+  EXPECT_FALSE(fs::exists(out + "/presearch/evals/e0000-again-r1"));
+  EXPECT_TRUE(fs::exists(out + "/evals/e0000-again-r1/summary.json"));
+  // (0.633, 0.367) is the grid point nearest (0.6, 0.4)
+  EXPECT_NEAR(pre.at("best").at(0).get<double>(), 0.1 + 0.8 * 2 / 3, 1e-12);
+  EXPECT_NEAR(pre.at("best").at(1).get<double>(), 0.1 + 0.8 / 3, 1e-12);
   // every slide run kept the pair's rolling friction at 5: mu_r is not set there
   const std::string log = read_bytes(out + "/evals/e0000-slide-r1/log.txt");
   EXPECT_EQ(log.find("interactions.0.rolling_friction=0.7"), std::string::npos) << log;

@@ -144,7 +144,9 @@ TEST(ContactLaw, SiblingLawDissipatesItsDashpotLessTheWorkOfTheGrowingSpring) {
   const double e_star = test::hertz_e_star(kE, kNu, kE, kNu);
   const double sn = 2 * e_star * std::sqrt(g.r_eff * delta);
   const double un = 8.0 / 15.0 * e_star * std::sqrt(g.r_eff) * std::pow(delta, 2.5);
-  for (double dt : {1e-9, 1e-3}) { // the critical value, then the cap m*/(2 dt)
+  // the critical value, then the cap m*/(2 dt) (at a step where the spring's own cap,
+  // m*/(4 dt^2) on s Sn, does not bind: tested below)
+  for (double dt : {1e-9, 0.5 * std::sqrt(g.m_eff / sn)}) {
     const double eta = std::min(2 * std::sqrt(sn * g.m_eff), 0.5 * g.m_eff / dt);
     const auto f = sibling_contact(p, g, s, dt, rate);
     const double vn = 0.2;
@@ -164,6 +166,99 @@ TEST(ContactLaw, SiblingLawDissipatesItsDashpotLessTheWorkOfTheGrowingSpring) {
   EXPECT_LT(rel_vec(c.torque_i, s * full.torque_i, norm(full.torque_i)), 1e-15);
   EXPECT_LT(std::fabs(c.dissipation - (s * full.dissipation - rate * (full.energy_n + full.energy_t))),
             1e-12 * std::fabs(full.dissipation));
+}
+
+TEST(ContactLaw, SiblingSpringStiffnessIsCappedForTheStepAndKeepsItsPotential) {
+  // Beyond the overlap delta_c where s 2 E* sqrt(R* delta_c) = m*/(4 dt^2) the sibling spring goes
+  // on linearly with that slope. Checked by central differences (relative truncation error
+  // ~ (h/delta)^2 = 1e-8 away from the kink; tolerance 1e-6): the tangent stiffness is the
+  // Hertz one below delta_c and the cap above; the energy is the force's potential, and its
+  // derivative in s is the energy_unscaled the audit multiplies by s'.
+  const PairParams p = make_pair_params(kE, kNu, kE, kNu, 0.5, 0.3, 0.0);
+  Body i{{0, 0, 0}, {}, {}, 2e-3, 1e-4}, j{{0, 0, 0}, {}, {}, 3e-3, 2e-4};
+  j.x = {i.r + j.r - 1e-5, 0, 0};
+  const ContactGeometry g0 = pair_geometry(i, j);
+  const double e_star = test::hertz_e_star(kE, kNu, kE, kNu), s = 0.4;
+  const double dt = 2e-6;
+  const double k_cap = 0.25 * g0.m_eff / (dt * dt);
+  const double dc = std::pow(k_cap / (2 * s * e_star), 2) / g0.r_eff;
+  ASSERT_GT(dc, 1e-8);
+  ASSERT_LT(dc, 1e-4);
+  auto at = [&](double delta, double scale) {
+    ContactGeometry g = g0;
+    g.overlap = delta;
+    g.v_rel = {};
+    LawStep st{dt};
+    st.spring_scale = scale;
+    return ScaledHertzNormal::eval(p, g, st);
+  };
+  for (double delta : {0.3 * dc, 0.9 * dc, 1.5 * dc, 10 * dc, 300 * dc}) {
+    const double h = 1e-4 * delta;
+    const auto n = at(delta, s), up = at(delta + h, s), dn = at(delta - h, s);
+    const double k = (up.fn_el - dn.fn_el) / (2 * h);
+    const double k_hertz = s * 2 * e_star * std::sqrt(g0.r_eff * delta);
+    EXPECT_LT(test::rel_err(k, delta < dc ? k_hertz : k_cap), 1e-6) << delta / dc;
+    EXPECT_LT(test::rel_err((up.energy - dn.energy) / (2 * h), n.fn_el), 1e-6) << delta / dc;
+    const double hs = 1e-4 * s;
+    EXPECT_LT(test::rel_err((at(delta, s + hs).energy - at(delta, s - hs).energy) / (2 * hs), n.energy_unscaled), 1e-6)
+        << delta / dc;
+  }
+  // continuous at delta_c
+  EXPECT_LT(test::rel_err(at(dc * (1 + 1e-12), s).fn_el, at(dc * (1 - 1e-12), s).fn_el), 1e-9);
+  // the capped force in closed form; none without a step (the set-up's evaluation)
+  EXPECT_LT(test::rel_err(at(300 * dc, s).fn_el,
+                          s * 4.0 / 3.0 * e_star * std::sqrt(g0.r_eff) * std::pow(dc, 1.5) + k_cap * 299 * dc), 1e-12);
+  LawStep free{0};
+  free.spring_scale = s;
+  ContactGeometry g = g0;
+  g.overlap = 300 * dc;
+  EXPECT_LT(test::rel_err(ScaledHertzNormal::eval(p, g, free).fn_el,
+                          s * 4.0 / 3.0 * e_star * std::sqrt(g0.r_eff) * std::pow(300 * dc, 1.5)), 1e-12);
+}
+
+TEST(ContactLaw, SiblingPairPackedOverlappingRelaxesWithoutGainingEnergyAtACoarseStep) {
+  // Two 3 mm fragments of Table 4's dolomite born overlapping by half a radius, full spring
+  // (s = 1): the Hertz stiffness there gives omega dt = 3.7 at dt = 5e-5 s, where velocity
+  // Verlet with the uncapped spring blows up (measured: the kinetic energy then exceeds the
+  // stored energy many times). With the cap the pair separates and its kinetic energy stays
+  // below the spring energy it started with (critical damping takes most of it).
+  const double E = 1.38e8, nu = 0.25, r = 1.5e-3, rho = 2800, dt = 5e-5;
+  const double m = rho * 4.18879 * r * r * r;
+  const PairParams p = make_pair_params(E, nu, E, nu, 0.5, 0.0, 0.0);
+  double x = 2 * r - 0.5 * r, v = 0; // centre distance and its rate
+  auto force = [&](double dist, double rate, double& energy) {
+    ContactGeometry g;
+    g.overlap = 2 * r - dist;
+    g.r_eff = 0.5 * r;
+    g.m_eff = 0.5 * m;
+    g.n = {1, 0, 0};
+    g.v_rel = {-rate, 0, 0}; // approaching when the distance falls
+    if (g.overlap <= 0) {
+      energy = 0;
+      return 0.0;
+    }
+    const auto c = sibling_contact(p, g, 1.0, dt);
+    energy = c.energy_n;
+    return c.normal_force; // repulsive: pushes the distance up
+  };
+  const double e_star = test::hertz_e_star(E, nu, E, nu);
+  const double omega_dt = std::sqrt(2 * e_star * std::sqrt(0.5 * r * 0.5 * r) / (0.5 * m)) * dt;
+  ASSERT_GT(omega_dt, 3.0);
+  double u0 = 0;
+  double f = force(x, v, u0);
+  const double inv = 2.0 / m; // the distance's reduced inverse mass for two equal bodies
+  double ke_max = 0;
+  for (int k = 0; k < 2000; ++k) {
+    v += 0.5 * dt * inv * f;
+    x += dt * v;
+    double u = 0;
+    f = force(x, v, u);
+    v += 0.5 * dt * inv * f;
+    ke_max = std::max(ke_max, 0.25 * m * v * v);
+  }
+  EXPECT_GT(x, 2 * r);            // separated
+  EXPECT_LT(ke_max, u0);          // never more kinetic energy than the overlap stored
+  EXPECT_GT(ke_max, 1e-6 * u0);   // and it did push them apart
 }
 
 TEST(ContactLaw, ElasticEnergyIsThePotentialOfTheHertzForce) {

@@ -210,6 +210,16 @@ void Measurements::after_step(const Simulation& sim) {
   }
 }
 
+bool Measurements::finished() const {
+  bool any = false;
+  for (std::size_t k = 0; k < specs_.size(); ++k) {
+    if (!specs_[k].end_run) continue;
+    if (!onset_[k].found) return false;
+    any = true;
+  }
+  return any;
+}
+
 void Measurements::sample(const Simulation& sim) {
   time_ = sim.time();
   const ParticleStore& ps = sim.particles();

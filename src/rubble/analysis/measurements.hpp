@@ -43,6 +43,9 @@ public:
   [[nodiscard]] bool empty() const { return specs_.empty(); }
   /// Every step (rebound, onset tracking); cheap when neither is measured.
   void after_step(const Simulation& sim);
+  /// True once every measurement with `end_run` has what it measures (and at least one has it):
+  /// the run may end.
+  [[nodiscard]] bool finished() const;
   /// At every output row: region masses, piston samples.
   void sample(const Simulation& sim);
   /// CSV header fragment and values of the last sample (",a,b" / values), for timeseries.csv.

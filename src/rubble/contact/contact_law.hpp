@@ -38,7 +38,8 @@ struct NormalPart {
   double sqrt_rd = 0;       ///< sqrt(R* delta) [m]
   double sn = 0;            ///< normal stiffness 2 E* sqrt(R* delta) of the unscaled spring [N/m]
   double fn_el = 0;         ///< elastic normal force, scaled if the slot scales [N]
-  double energy_unscaled = 0; ///< elastic energy of the unscaled spring [J]
+  double energy_unscaled = 0; ///< dU/d(scale): for a spring s f(delta), the energy of the unscaled spring [J]
+  double energy = 0;          ///< elastic energy U of the spring as applied [J]
 };
 
 /// Damping coefficients of the normal and tangential dashpots [kg/s].
@@ -81,7 +82,7 @@ template <class Normal, class Damping, class Tangential, class RollingSlot, clas
     out.dissipation = diss_n + tp.dissipation;
     if (step.spring_scale_rate != 0) out.dissipation -= step.spring_scale_rate * np.energy_unscaled;
     out.normal_force = fn;
-    out.energy_n = 0.4 * np.fn_el * g.overlap; // = 8/15 E* sqrt(R*) delta^{5/2} (scaled)
+    out.energy_n = np.energy; // Hertz: 8/15 E* sqrt(R*) delta^{5/2}
     out.energy_t = tp.energy;
     if constexpr (Damping::counts_approach) out.energy_approach = vn > 0 ? 0.5 * g.m_eff * vn * vn : 0.0;
     out.force_i = tp.force - fn * g.n;

@@ -386,8 +386,9 @@ MeasureSpec read_measure(const YNode& m, const Scenario& s) {
     out.point = m.at("point").vec3(Dimension::Length);
     if (auto n = m.get("normal")) out.normal = read_unit(*n, "normal");
   } else if (out.type == "onset") {
-    m.allow_keys({"name", "type", "part", "threshold", "start"});
+    m.allow_keys({"name", "type", "part", "threshold", "start", "end_run"});
     out.part = require_part(m.at("part"));
+    if (auto e = m.get("end_run")) out.end_run = e->boolean();
     out.threshold = m.quantity("threshold", Dimension::Length, 1e-3);
     if (!(out.threshold > 0)) m.at("threshold").fail("threshold must be > 0");
     out.start = m.quantity("start", Dimension::Time, 0.0);

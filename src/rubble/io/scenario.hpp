@@ -111,6 +111,7 @@ struct MeasureSpec {
   double still = 0.05;     ///< heap: particles faster than this [m/s] are not part of the surface
   double threshold = 1e-3; ///< onset: displacement on the part that counts as moving [m]
   double start = 0;        ///< onset: when the part starts to tilt; piston: the stroke's zero [s]
+  bool end_run = false;    ///< onset: the run ends once the onset is found (what it measures is known then)
 };
 
 struct InitialParticlesSpec {

@@ -13,10 +13,12 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
 
@@ -139,7 +141,7 @@ std::optional<double> json_path(const json& j, const std::string& path) {
 CalibrationSpec load_calibration(const std::string& path, const std::string& profile) {
   const YNode root = YNode::load_file(path);
   root.allow_keys({"name", "stand", "set", "stands", "parameters", "targets", "objective", "replicates", "seed", "method",
-                   "budget", "grid", "presearch", "cores", "scan", "profiles"});
+                   "budget", "grid", "presearch", "presearch_stands", "cores", "scan", "tolerance", "profiles"});
   const fs::path base = fs::absolute(path).parent_path();
   CalibrationSpec s;
   s.file = path;
@@ -196,6 +198,10 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
   if (auto c = root.get("cores")) s.cores = read_int(*c, "cores", 1);
   if (auto sd = root.get("seed")) s.seed = static_cast<std::uint64_t>(read_int(*sd, "seed", 1));
   if (auto sc = root.get("scan")) s.scan = sc->boolean();
+  if (auto tl = root.get("tolerance")) {
+    s.tolerance = tl->number();
+    if (!(s.tolerance > 0 && s.tolerance < 0.5)) tl->fail(fmt::format("tolerance must be in (0, 0.5) (a fraction of each parameter's range), got {}", s.tolerance));
+  }
   if (auto o = root.get("objective")) {
     s.objective = o->str();
     if (s.objective != "relative" && s.objective != "uncertainty")
@@ -333,7 +339,44 @@ CalibrationSpec load_calibration(const std::string& path, const std::string& pro
     s.targets.push_back(ct);
   }
   if (s.targets.empty()) ts.fail("no targets to fit");
+  if (auto pst = root.get("presearch_stands")) {
+    if (s.presearch < 2) pst->fail("presearch_stands needs a presearch (presearch: N, N >= 2)");
+    for (const auto& n : pst->items(true)) {
+      const std::size_t k = stand_index(n);
+      if (std::find(s.presearch_stands.begin(), s.presearch_stands.end(), k) == s.presearch_stands.end()) s.presearch_stands.push_back(k);
+    }
+    const bool targeted = std::any_of(s.targets.begin(), s.targets.end(), [&](const CalTarget& t) {
+      return std::find(s.presearch_stands.begin(), s.presearch_stands.end(), t.stand) != s.presearch_stands.end();
+    });
+    if (!targeted) pst->fail("no target is read from the presearch's stands");
+  }
   return s;
+}
+
+CalibrationSpec presearch_spec(const CalibrationSpec& s) {
+  if (s.presearch_stands.empty()) return s;
+  CalibrationSpec sub = s;
+  sub.name = s.name + "-presearch";
+  std::vector<std::size_t> to(s.stands.size(), SIZE_MAX);
+  sub.stands.clear();
+  for (std::size_t k : s.presearch_stands) {
+    to[k] = sub.stands.size();
+    sub.stands.push_back(s.stands[k]);
+  }
+  sub.targets.clear();
+  for (CalTarget t : s.targets)
+    if (to[t.stand] != SIZE_MAX) {
+      t.stand = to[t.stand];
+      sub.targets.push_back(t);
+    }
+  for (auto& p : sub.parameters) {
+    std::vector<std::size_t> on;
+    for (std::size_t k : p.stands)
+      if (to[k] != SIZE_MAX) on.push_back(to[k]);
+    p.stands = on;
+  }
+  sub.presearch_stands.clear();
+  return sub;
 }
 
 double calibration_objective(const CalibrationSpec& spec, const std::vector<double>& y,
@@ -407,6 +450,7 @@ public:
   [[nodiscard]] bool stopped() const { return stopped_; }
   [[nodiscard]] bool failed() const { return failed_; }
   std::vector<Evaluation> evals;
+  json presearch_info; ///< a presearch on some stands only (its own folder): what it ran and found
 
   /// Evaluates a batch of parameter vectors (cached ones are not run again); returns their
   /// indices in `evals`.
@@ -437,25 +481,33 @@ public:
       for (std::size_t st = 0; st < s_.stands.size(); ++st)
         for (int r = 0; r < runs_of(st); ++r) jobs.push_back({k, st, r});
     }
-    // the stands declared to run once an evaluation (no randomness, usually small) first
-    std::stable_partition(jobs.begin(), jobs.end(), [&](const Job& j) { return s_.stands[j.stand].replicates > 0; });
-    // the runs, up to `cores` at a time, one thread each
+    // longest first (the stands' wall time as measured so far; before any is measured, the
+    // replicated stands, usually the large ones, before those run once an evaluation), so
+    // that the short runs fill the cores at the end of a batch
+    std::stable_sort(jobs.begin(), jobs.end(), [&](const Job& a, const Job& b) { return expected_s(a.stand) > expected_s(b.stand); });
+    // the runs, one thread each, up to `cores` at a time; an evaluation on its own (an
+    // optimiser's step) starts all its runs at once, up to three a core, and the system shares
+    // the cores among them: its wall time is then its runs' total over the cores instead of
+    // whole rounds of `cores` runs (measured on 2 cores: three pours and two inclines in 51 s
+    // instead of 60 s)
+    const std::size_t limit =
+        evals_in(jobs) == 1 ? std::min(jobs.size(), static_cast<std::size_t>(3 * cores_)) : static_cast<std::size_t>(cores_);
     std::size_t next = 0;
-    std::map<pid_t, Job> running;
+    std::map<pid_t, std::pair<Job, std::chrono::steady_clock::time_point>> running;
     std::vector<std::size_t> touched;
     while (next < jobs.size() || !running.empty()) {
       if (o_.stop && o_.stop->load() && !stopped_) {
         stopped_ = true;
         for (const auto& [pid, j] : running) ::kill(pid, SIGTERM);
       }
-      while (!stopped_ && running.size() < static_cast<std::size_t>(cores_) && next < jobs.size()) {
+      while (!stopped_ && running.size() < limit && next < jobs.size()) {
         const Job j = jobs[next++];
         const fs::path dir = run_dir(j.eval, j.stand, j.rep);
         fs::create_directories(dir);
         // one thread a run: a run given the cores that look free here would spin against
         // whatever else shares the machine (measured: a one-particle incline with 2 threads beside
         // another calibration ran for minutes instead of seconds)
-        running[launch(o_.exe, args(j.eval, j.stand, j.rep), (dir / "log.txt").string())] = j;
+        running[launch(o_.exe, args(j.eval, j.stand, j.rep), (dir / "log.txt").string())] = {j, std::chrono::steady_clock::now()};
       }
       if (running.empty()) break;
       int st = 0;
@@ -463,7 +515,8 @@ public:
       if (pid < 0) break;
       auto it = running.find(pid);
       if (it == running.end()) continue;
-      const Job j = it->second;
+      const Job j = it->second.first;
+      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.second).count();
       running.erase(it);
       const int code = exit_code(st);
       if (code != 0) {
@@ -477,6 +530,8 @@ public:
       }
       read_run(j.eval, j.stand, j.rep);
       touched.push_back(j.eval);
+      stand_wall_s_.resize(s_.stands.size(), 0.0);
+      stand_wall_s_[j.stand] = took;
     }
     std::sort(touched.begin(), touched.end());
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
@@ -595,6 +650,7 @@ public:
     }
     j["quadratic"] = pj;
     j["wall_time_s"] = wall;
+    if (!presearch_info.is_null()) j["presearch"] = presearch_info;
     write_file_atomic((out_ / "calibration.json").string(), j.dump(2) + "\n");
     // calibrated.yaml: the stand's material library at the best parameters
     // from the first stand (with several, the parameters set in it)
@@ -792,6 +848,19 @@ private:
   const CalibrateOptions& o_;
   fs::path out_;
   int cores_ = 1;
+  std::vector<double> stand_wall_s_; ///< the last run's wall time of each stand [s]; 0: none yet
+
+  /// What a run of the stand is expected to take, for ordering only: its last run's wall time;
+  /// before one is known, a replicated stand counts as longer than one run once an evaluation.
+  [[nodiscard]] double expected_s(std::size_t stand) const {
+    if (stand < stand_wall_s_.size() && stand_wall_s_[stand] > 0) return stand_wall_s_[stand];
+    return s_.stands[stand].replicates > 0 ? -2.0 : -1.0;
+  }
+  template <class Jobs> [[nodiscard]] static std::size_t evals_in(const Jobs& jobs) {
+    std::set<std::size_t> e;
+    for (const auto& j : jobs) e.insert(j.eval);
+    return e.size();
+  }
   std::size_t nscalar_ = 0; // scalar targets (the others are curves)
   std::map<std::string, std::size_t> cache_;
   bool stopped_ = false, failed_ = false;
@@ -825,25 +894,28 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
   if (!opt.quiet)
     fmt::print("calibration {} ({} profile): {} parameter(s), {} target(s), {} replicate(s) an evaluation, method {}; folder {}\n",
                spec.name, spec.profile, n, spec.targets.size(), spec.replicates, spec.method, cal.out().string());
-  // every combination of `points` values a parameter, bounds included
-  auto grid_of = [&](int points) {
+  // every combination of `points` values a parameter, bounds included; a parameter that none
+  // of the stands of `on` sets stays at its start
+  auto grid_of = [&](int points, const CalibrationSpec& on) {
     std::vector<std::vector<double>> batch;
     std::vector<std::size_t> k(n, 0);
+    std::vector<bool> active(n);
+    for (std::size_t p = 0; p < n; ++p) active[p] = !on.parameters[p].stands.empty();
     while (true) {
       std::vector<double> th(n);
       for (std::size_t p = 0; p < n; ++p) {
         const auto& cp = spec.parameters[p];
-        th[p] = cp.lo + (cp.hi - cp.lo) * static_cast<double>(k[p]) / static_cast<double>(points - 1);
+        th[p] = active[p] ? cp.lo + (cp.hi - cp.lo) * static_cast<double>(k[p]) / static_cast<double>(points - 1) : cp.start;
       }
       batch.push_back(th);
       std::size_t p = 0;
-      while (p < n && ++k[p] == static_cast<std::size_t>(points)) k[p++] = 0;
+      while (p < n && (!active[p] || ++k[p] == static_cast<std::size_t>(points))) k[p++] = 0;
       if (p == n) break;
     }
     return batch;
   };
   if (spec.method == "grid") {
-    cal.evaluate(grid_of(spec.grid), "grid");
+    cal.evaluate(grid_of(spec.grid, spec), "grid");
   } else {
     const nlopt::algorithm alg = spec.method == "neldermead" ? nlopt::LN_NELDERMEAD
                                  : spec.method == "cobyla"   ? nlopt::LN_COBYLA
@@ -856,20 +928,38 @@ int run_calibration(const CalibrationSpec& spec, const CalibrateOptions& opt) {
     o.set_min_objective(nlopt_objective, &data);
     o.set_maxeval(spec.budget);
     o.set_initial_step(std::vector<double>(n, 0.2));
-    o.set_xtol_abs(1e-3);
+    o.set_xtol_abs(spec.tolerance);
     std::vector<double> start(n);
     for (std::size_t p = 0; p < n; ++p) start[p] = spec.parameters[p].start;
     std::vector<double> u = to_unit(spec, start);
     // a coarse grid first (its runs in parallel): the optimiser starts from its best point, so a
     // start on a plateau (a rolling friction above the sliding one, which the incline cannot see)
     // does not hold it there
+    // `presearch_stands`: the grid on some stands only (its own calibrator, folder presearch/,
+    // resumed like the fit), whose objective is that of their targets
     if (spec.presearch >= 2) {
-      const auto idx = cal.evaluate(grid_of(spec.presearch), "presearch");
-      if (cal.stopped()) return 130;
+      const CalibrationSpec sub = presearch_spec(spec);
+      std::optional<Calibrator> own;
+      CalibrateOptions so = opt;
+      so.out = (cal.out() / "presearch").string();
+      if (!spec.presearch_stands.empty()) own.emplace(sub, so);
+      Calibrator& pc = own ? *own : cal;
+      const auto idx = pc.evaluate(grid_of(spec.presearch, sub), "presearch");
+      if (pc.stopped()) return 130;
       std::optional<std::size_t> b;
       for (std::size_t k : idx)
-        if (!cal.evals[k].failed && (!b || cal.evals[k].objective < cal.evals[*b].objective)) b = k;
-      if (b) u = to_unit(spec, cal.evals[*b].theta);
+        if (!pc.evals[k].failed && (!b || pc.evals[k].objective < pc.evals[*b].objective)) b = k;
+      if (b) u = to_unit(spec, pc.evals[*b].theta);
+      if (own) {
+        std::vector<std::string> names;
+        for (const auto& st : sub.stands) names.push_back(st.name);
+        cal.presearch_info = {{"stands", names}, {"evaluations", idx.size()}, {"points", spec.presearch},
+                              {"best", b ? json(pc.evals[*b].theta) : json()}, {"best_objective", b ? pc.evals[*b].objective : 0.0},
+                              {"folder", so.out}};
+        if (!opt.quiet)
+          fmt::print("calibration {}: presearch on {} ({} points); the fit starts at its best\n", spec.name,
+                     fmt::join(names, ", "), idx.size());
+      }
     }
     double f = 0;
     try {

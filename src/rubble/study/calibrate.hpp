@@ -18,6 +18,7 @@
 ///     replicates: 3                        # seeds seed .. seed + 2, the same in every evaluation
 ///     method: bobyqa                       # neldermead, cobyla (NLopt) or grid
 ///     budget: 30                           # evaluations of the optimiser; grid: `grid` points a parameter
+///     tolerance: 0.004                     # the optimiser stops at steps below this fraction of a range (1e-3)
 ///     cores: 2
 ///     profiles: {quick: {...}}
 ///
@@ -70,7 +71,11 @@ struct CalibrationSpec {
   std::string objective = "relative"; ///< relative | uncertainty
   std::string method = "bobyqa";      ///< bobyqa | neldermead | cobyla | grid
   int replicates = 1, budget = 20, grid = 5, cores = 1;
+  double tolerance = 1e-3;            ///< the optimiser's smallest step, a fraction of each parameter's range
   int presearch = 0;                  ///< >= 2: a grid of this many points a parameter first; the optimiser starts at its best
+  /// the stands the presearch runs (indices into `stands`); empty: all. Cheap, precise stands
+  /// (the inclines) place the optimiser; the fit then runs every stand.
+  std::vector<std::size_t> presearch_stands;
   std::uint64_t seed = 1;
   bool scan = true;                   ///< after the fit, scan each parameter for its uncertainty
 };
@@ -80,6 +85,9 @@ struct CalibrationSpec {
 /// for the scenario (the stand loads at both bounds), every target has a value (or a readable
 /// curve) and names an existing stand.
 CalibrationSpec load_calibration(const std::string& path, const std::string& profile = "full");
+/// The calibration the presearch runs: only `presearch_stands` and the targets read from them
+/// (the spec itself when it names none).
+CalibrationSpec presearch_spec(const CalibrationSpec& s);
 
 struct CalibrateOptions {
   std::string out;          ///< folder; empty: rubble-out/<name>[-<profile>]

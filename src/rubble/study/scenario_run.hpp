@@ -25,9 +25,12 @@ struct RunOptions {
   std::string out_dir;     ///< results folder (created)
   std::string restart;     ///< checkpoint to continue from; empty: fresh start
   bool quiet = false;      ///< no progress output
-  int threads = 0;         ///< for the summary only (the caller sets OpenMP)
+  int threads = 0;         ///< the OpenMP threads the caller set (the most the run uses)
   /// Set from a signal handler: the run writes a checkpoint after the current step and stops.
   const std::atomic<bool>* stop_flag = nullptr;
+  /// With threads > 1: a ThreadGovernor may run at one thread while that is faster (a shared
+  /// machine); results do not depend on it.
+  bool adapt_threads = false;
 };
 
 /// A particle that left through a sink (or the domain).
@@ -142,6 +145,13 @@ private:
   std::vector<double> frame_times_;
   double initial_mass_ = 0, lost_mass_ = 0;
   double rebuild_after_breakage_s_ = 0; ///< list rebuilds after breakage replacements, this process [s]
+  bool ended_by_measurement_ = false;
+  struct Governed {
+    bool on = false;
+    int decisions = 0;
+    double rate_full = 0, rate_one = 0;
+    int at_end = 0;
+  } governed_; ///< what the ThreadGovernor measured and chose (summary.json)   ///< a measurement with `end_run` completed before the end
   double next_output_ = 0, next_checkpoint_ = 0;
   std::uint64_t frame_ = 0;
   bool walls_per_frame_ = false;

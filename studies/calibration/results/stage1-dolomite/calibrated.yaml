@@ -1,8 +1,8 @@
-# Calibrated by `rubble calibrate studies/calibration/calibration-stage1-dolomite.yaml` (41 evaluations, objective 26.97).
+# Calibrated by `rubble calibrate studies/calibration/calibration-stage1-dolomite.yaml` (14 evaluations, objective 6.948).
 # The stand's whole material table at the best parameters; include it from a scenario:
 #   materials: {include: calibrated.yaml}
-#   mu_s (interactions.0.sliding_friction) = 0.595022 +- 0.0118
-#   mu_r (interactions.0.rolling_friction) = 0.393596 +- 0.00919
+#   mu_s (interactions.0.sliding_friction) = 0.597217 +- 0.0299
+#   mu_r (interactions.0.rolling_friction) = 0.397691 +- 0.025
 source: rubble calibrate stage1-dolomite
 materials:
   - {name: sandstone, youngs_modulus: 43500000 Pa, poisson_ratio: 0.25, density: 2050 kg/m3}
@@ -20,6 +20,6 @@ interactions:
   - {materials: [shale, dolomite], restitution: 0.115, sliding_friction: 0.66200000000000003, rolling_friction: 0.5}
   - {materials: [shale, cast_steel], restitution: 0.13800000000000001, sliding_friction: 0.56200000000000006, rolling_friction: 0}
   - {materials: [shale, plexiglass], restitution: 0.096000000000000002, sliding_friction: 0.441, rolling_friction: 0}
-  - {materials: [dolomite, dolomite], restitution: 0.11600000000000001, sliding_friction: 0.59502208297454429, rolling_friction: 0.39359630723273276}
+  - {materials: [dolomite, dolomite], restitution: 0.11600000000000001, sliding_friction: 0.59721707835159488, rolling_friction: 0.39769063822909934}
   - {materials: [dolomite, cast_steel], restitution: 0.152, sliding_friction: 0.60799999999999998, rolling_friction: 0}
   - {materials: [dolomite, plexiglass], restitution: 0.088999999999999996, sliding_friction: 0.47999999999999998, rolling_friction: 0}
