@@ -15,10 +15,11 @@
 # 1 shale, packed at a solid fraction of 0.37 in a column over the rotor (z = 0.78-6.3 m),
 # all moving down at 15 m/s. The first rocks reach the hammers at about 0.01 s.
 # Time step: 4.5e-6 s. The Rayleigh check allows 1.30e-5 s for 3 mm fragments (40 % of
-# T_R(dolomite, 3 mm)), but at 1.25e-5 s (and at 1e-5 s) the critically damped contacts
-# between young sibling fragments of 3 mm are unstable (single fragments at 300 m/s and more;
-# bench/README.md), and the impact check asks for at least 8 steps in the Hertz contact of a
+# T_R(dolomite, 3 mm)); the impact check asks for at least 8 steps in the Hertz contact of a
 # 3 mm fragment at the fastest speed in the machine (bound 54.8 m/s: 3.87e-5 s, so <= 4.8e-6 s).
+# (Until 2026-12-17 young sibling fragments of 3 mm also blew up at 1e-5 s and above; their
+# spring's stiffness is now capped for the step: docs/benchmarks.md, "The step with breakage".
+# With `breakage.min_fragment: 10 mm` the checks allow 1.6e-5 s.)
 # Skin 20 mm (0.4 x the smallest rock radius, the default), the fastest of 6, 10 and 20 mm here.
 name: breakage-heavy
 seed: 5

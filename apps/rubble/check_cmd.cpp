@@ -110,10 +110,10 @@ double report_scenario(const Scenario& sc, bool quiet) {
 
 /// This machine's speed now, in particle-steps per second on one thread: a short calibration
 /// run (about a second) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
-/// with its contact and rolling model, touching on a cubic lattice on a floor, stirred with
-/// random velocities of 0.5 m/s so that its lists are rebuilt every few tens of steps, as in
-/// a moving charge. It measures what a fixed rate cannot: this CPU, and whatever else is
-/// running on it now. A crushing charge with breakage costs more per particle-step than this
+/// with its contact and rolling model, pressed 1 um into each other on a cubic lattice in a box
+/// open at the top (six contacts each, as in a settled bed) and given random velocities of 1 cm/s. It
+/// measures what a fixed rate cannot: this CPU, and whatever else is running on it now. A
+/// flowing or crushing charge rebuilds its lists more often and costs more per particle-step
 /// (docs/benchmarks.md gives measured rates of both kinds).
 double measured_rate(const Scenario& sc) {
   const int threads = omp_get_max_threads();
@@ -125,9 +125,15 @@ double measured_rate(const Scenario& sc) {
   const double r = 5e-3;
   cfg.dt = 0.2 * rayleigh_time(r, m);
   Simulation sim(sc.materials, cfg);
-  sim.add_plane({0, 0, 0}, {0, 0, 1}, m.name);
   const int k = 16;
-  const double a = 2 * r * (1 - 1e-3);
+  const double a = 2 * r * (1 - 1e-4);
+  // a floor and four side walls, so that the pressed lattice cannot spread and keeps its contacts
+  const double side = k * a;
+  sim.add_plane({0, 0, 0}, {0, 0, 1}, m.name);
+  sim.add_plane({0, 0, 0}, {1, 0, 0}, m.name);
+  sim.add_plane({side, 0, 0}, {-1, 0, 0}, m.name);
+  sim.add_plane({0, 0, 0}, {0, 1, 0}, m.name);
+  sim.add_plane({0, side, 0}, {0, -1, 0}, m.name);
   const CounterRng rng(2027, 0);
   for (int i = 0; i < k; ++i)
     for (int j = 0; j < k; ++j)
@@ -135,8 +141,8 @@ double measured_rate(const Scenario& sc) {
         double u[4];
         rng.uniform4(static_cast<std::uint64_t>((i * k + j) * k + l), u);
         ParticleInit q;
-        q.position = {(i + 0.5) * a, (j + 0.5) * a, r + l * a};
-        q.velocity = {u[0] - 0.5, u[1] - 0.5, u[2] - 0.5};
+        q.position = {r + i * a, r + j * a, r + l * a};
+        q.velocity = {0.02 * (u[0] - 0.5), 0.02 * (u[1] - 0.5), 0.02 * (u[2] - 0.5)};
         q.radius = r;
         q.material = 0;
         q.density = m.density;

@@ -1,9 +1,9 @@
 // ThreadGovernor (sim/thread_governor.hpp) on a synthetic machine: each step does 1000
 // particle-steps and takes a wall time that depends on the thread count and on whether another
-// process shares the cores. The bounds follow from the design: one exploring window of 0.5 s
-// every 15 s at the other count is 0.5 / 15.5 = 3.2 % of the time, and the first window of a
-// run (0.5 s at the full count) 0.4 % of 120 s; a change of conditions is seen within two
-// windows (1 s).
+// process shares the cores. The bounds follow from the design: exploring windows of 0.5 s at
+// the other count after 15, 30, 60 and then every 120 s are at most 0.5 / 15.5 = 3.2 % of the
+// time, and the first window of a run (0.5 s at the full count) 0.4 % of 120 s; a change of
+// conditions is seen within two windows (1 s).
 #include <gtest/gtest.h>
 
 #include "rubble/sim/thread_governor.hpp"
@@ -65,6 +65,15 @@ TEST(ThreadGovernor, NoticesContentionThatStartsMidRun) {
   ASSERT_GT(o.last_switch_to_one, 0);
   EXPECT_LT(o.last_switch_to_one - 30, 1.0 + 1e-3);
   EXPECT_GT(o.time_at_one / o.wall, 0.9);
+}
+
+TEST(ThreadGovernor, LooksLessOftenWhileItsChoiceStands) {
+  // shared throughout: explorations after 15, 30, 60, 120, 120 ... s; in 600 s about 7 windows
+  // of 0.5 s at two threads besides the first, against 38 at a fixed 15 s
+  ThreadGovernor g(2);
+  const auto o = drive(g, [](int t, double) { return t == 2 ? 1000 / 3.5e6 : 1000 / 5e6; }, 600);
+  EXPECT_LT(o.time_at_full, 0.5 * 9 + 0.01);
+  EXPECT_GT(o.time_at_full, 0.5 * 5);
 }
 
 TEST(ThreadGovernor, OneThreadIsNotGoverned) {

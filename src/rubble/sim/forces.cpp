@@ -93,8 +93,8 @@ struct PairTable {
 struct PartSums {
   const RigidState* pose;
   const unsigned char* moving;
-  Vec3* acc;
-  std::size_t np;
+  Vec3* acc;     ///< per chunk: force and torque of every part, `stride` Vec3 a chunk
+  std::size_t stride;
 };
 /// Observers that a run may switch on: the energy audit (per chunk) and wear (per wall pair:
 /// normal energy, shear energy, Archard volume).
@@ -204,7 +204,7 @@ template <class Law, bool Energy>
 [[gnu::always_inline]] inline void wall_contacts(const Bodies bodies, const WallList walls, const PairTable table,
                                                  const PartSums parts, const Observers obs, const LawStep step,
                                                  const YoungFragments young, const LoopFlags flags, std::size_t chunk,
-                                                 Index i, Collected& acc) {
+                                                 double* audit, Index i, Collected& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
   const Index wk0 = walls.begin[i], wk1 = walls.begin[i + 1];
@@ -263,13 +263,13 @@ template <class Law, bool Energy>
     const PairParams& pw = row[we.material];
     ContactForces cfo = Law::eval(pw, g, step, LawHistory{walls.shear + k, kRollHistory ? walls.roll + k : nullptr});
     if (young_i) scale_contact(cfo, young.factor(age), young.factor_rate());
-    if (flags.audit) obs.audit_chunk[chunk] += absorbed(cfo, g, step.dt);
+    if (flags.audit) *audit += absorbed(cfo, g, step.dt);
     acc.f += cfo.force_i;
     acc.t += cfo.torque_i;
     if constexpr (kImplicitRoll) acc.roll += cfo.roll_i;
     if constexpr (Energy) acc.strain += pw.share_n_i * (cfo.energy_n + cfo.energy_approach) + pw.share_t_i * cfo.energy_t;
     // the part's sums: force, and torque about the origin
-    Vec3* pa = parts.acc + 2 * (chunk * parts.np + we.part);
+    Vec3* pa = parts.acc + chunk * parts.stride + 2 * we.part;
     pa[0] -= cfo.force_i;
     pa[1] -= cross(bodies.x[i], cfo.force_i) + cfo.torque_i;
     if (flags.wear) {
@@ -314,16 +314,21 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
     if constexpr (kImplicitRoll)
       for (Index i = first; i < end; ++i) out.roll_mag[i] = 0;
     Index slot = cross.chunk_begin[chunk];
-    double* audit = obs.audit_chunk + chunk;
+    // the chunk's audit sum in this thread's frame, stored once at the end: a sum in the shared
+    // per-chunk array, next to the other chunks' sums, was written at every contact from two
+    // threads at once (false sharing: a run with the audit gained nothing from 2 threads)
+    double audit_sum = 0;
+    double* audit = &audit_sum;
     for (Index i = first; i < end; ++i) {
       Collected acc;
       pair_contacts<Law, Energy>(bodies, pairs, cross, out, table, step, young, flags, audit, i, first, end, slot, acc);
-      wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, i, acc);
+      wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
       out.f[i] += acc.f;
       out.t[i] += acc.t;
       if constexpr (Energy) out.strain[i] += acc.strain;
       if constexpr (kImplicitRoll) out.roll_mag[i] += acc.roll;
     }
+    if (flags.audit) obs.audit_chunk[chunk] = audit_sum;
   }
   }
 }
@@ -374,8 +379,11 @@ void Simulation::compute_forces(bool advance) {
     part_pose_[p] = parts_[p].pose;
     part_moving_[p] = parts_[p].moving ? 1 : 0;
   }
-  part_acc_.assign(2 * c.chunks * np, Vec3{});
-  c.parts = {part_pose_.data(), part_moving_.data(), part_acc_.data(), np};
+  // each chunk's sums apart from the next chunk's by more than a cache line (3 Vec3 = 72 bytes),
+  // so that two threads never write one line
+  part_stride_ = 2 * np + 3;
+  part_acc_.assign(c.chunks * part_stride_, Vec3{});
+  c.parts = {part_pose_.data(), part_moving_.data(), part_acc_.data(), part_stride_};
   if (audit_on_) audit_chunk_.assign(c.chunks, 0.0);
   if (wear_on_) wear_slot_.resize(3 * nl_.num_wall_pairs());
   c.obs = {audit_chunk_.data(), wear_slot_.data(), archard_};

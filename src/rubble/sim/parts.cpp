@@ -236,8 +236,8 @@ void Simulation::finish_parts_step(bool advance) {
   for (std::size_t k = 0; k < np; ++k) {
     Vec3 f{}, t{};
     for (std::size_t c = 0; c < nc; ++c) {
-      f += part_acc_[2 * (c * np + k)];
-      t += part_acc_[2 * (c * np + k) + 1];
+      f += part_acc_[c * part_stride_ + 2 * k];
+      t += part_acc_[c * part_stride_ + 2 * k + 1];
     }
     parts_[k].force = f;
     parts_[k].torque = t;

@@ -391,6 +391,7 @@ void Simulation::step() {
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t c = 0; c < nc; ++c) {
     const std::size_t i1 = std::min(nn, (c + 1) * ch);
+    double loss = 0; // in this thread's frame: the per-chunk array is shared (no false sharing)
     for (std::size_t i = c * ch; i < i1; ++i) {
       double tr = roll ? rm[i] : 0.0;
       gather(i, fw[i], tw[i], se, tr);
@@ -399,9 +400,10 @@ void Simulation::step() {
       if (roll && tr > 0) {
         const Vec3 w0 = w[i];
         w[i] = apply_rolling_friction(w0, dt * ii[i] * tr);
-        if (audit_roll) rloss[c] += 0.5 * (norm2(w0) - norm2(w[i])) / ii[i];
+        if (audit_roll) loss += 0.5 * (norm2(w0) - norm2(w[i])) / ii[i];
       }
     }
+    if (audit_roll) rloss[c] = loss;
   }
   // 6. part forces, hinge kick, drive power, wear; the contacts' absorbed energy
   finish_parts_step(true);

@@ -218,6 +218,7 @@ private:
   WallIndex wall_index_;
   bool wall_index_dirty_ = true;
   std::vector<Vec3> part_acc_;           ///< per (chunk, part): force, torque about the origin
+  std::size_t part_stride_ = 0;          ///< Vec3 per chunk in part_acc_ (padded: no shared cache line)
   std::vector<RigidState> part_pose_;    ///< force-loop copies
   std::vector<unsigned char> part_moving_;
   bool wear_on_ = false;
