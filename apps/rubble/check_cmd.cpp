@@ -241,7 +241,7 @@ int check_calibration(const std::string& file, const std::string& profile) {
              spec.replicates);
   std::vector<double> start;
   for (const auto& p : spec.parameters) start.push_back(p.start);
-  double per_eval = 0;
+  double per_eval = 0, per_presearch = 0;
   for (std::size_t k = 0; k < spec.stands.size(); ++k) {
     const auto& st = spec.stands[k];
     const Scenario sc = load_scenario(st.file, study::overrides_at(spec, k, start));
@@ -249,16 +249,28 @@ int check_calibration(const std::string& file, const std::string& profile) {
     const int runs = st.replicates > 0 ? st.replicates : spec.replicates;
     const double ps = report_scenario(sc, true);
     per_eval += runs * ps;
+    const auto& pst = spec.presearch_stands;
+    if (pst.empty() || std::find(pst.begin(), pst.end(), k) != pst.end()) per_presearch += runs * ps;
     fmt::print("  stand '{}' ({}): {} run(s) an evaluation, about {:.3g} particle-steps each; set up and checked at "
                "the start values\n",
                st.name, fs::proximate(st.file).string(), runs, ps);
   }
   const double evals = spec.method == "grid" ? std::pow(spec.grid, static_cast<double>(spec.parameters.size()))
                                              : spec.budget + (spec.scan ? 8.0 * static_cast<double>(spec.parameters.size()) : 0.0);
+  // the presearch grid, on its own stands (every parameter that one of them sets varies)
+  double pre = 0;
+  if (spec.method != "grid" && spec.presearch >= 2) {
+    const study::CalibrationSpec sub = study::presearch_spec(spec);
+    pre = 1;
+    for (const auto& p : sub.parameters)
+      if (!p.stands.empty()) pre *= spec.presearch;
+  }
+  const double total = evals * per_eval + pre * per_presearch;
   const double rate = measured_rate(load_scenario(spec.stands[0].file, study::overrides_at(spec, 0, start)));
-  fmt::print("  expected cost: about {:.0f} evaluations (with the scans), {:.3g} particle-steps, {:.2g} h on {} cores "
-             "at {:.3g} particle-steps/s per core (measured now on a probe bed)\n",
-             evals, evals * per_eval, evals * per_eval / rate / 3600 / spec.cores, spec.cores, rate);
+  fmt::print("  expected cost: about {:.0f} evaluations at most (with the scans){}, {:.3g} particle-steps, {:.2g} h on {} "
+             "cores at {:.3g} particle-steps/s per core (measured now on a probe bed)\n",
+             evals, pre > 0 ? fmt::format(" and {:.0f} presearch points", pre) : std::string(), total,
+             total / rate / 3600 / spec.cores, spec.cores, rate);
   return 0;
 }
 

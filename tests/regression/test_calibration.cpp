@@ -405,6 +405,15 @@ TEST(Calibration, BadCalibrationFilesExit2NamingFileLineAndKey) {
        {"bad.yaml:3", "unknown method 'newton'"}},
       {"a stand that does not exist", "name: bad\nstand: nothere.yaml\nparameters: []\n" + target,
        {"bad.yaml:2", "does not exist"}},
+      {"presearch stands without a presearch",
+       head + "presearch_stands: [restitution-drop]\nparameters:\n  - {name: e, key: interactions.0.restitution, bounds: [0.1, 0.5]}\n" + target,
+       {"bad.yaml:3", "presearch_stands needs a presearch"}},
+      {"a presearch stand that does not exist",
+       head + "presearch: 3\npresearch_stands: [drop]\nparameters:\n  - {name: e, key: interactions.0.restitution, bounds: [0.1, 0.5]}\n" + target,
+       {"bad.yaml:4", "no stand named 'drop'"}},
+      {"a tolerance outside (0, 0.5)",
+       head + "tolerance: 0.7\nparameters:\n  - {name: e, key: interactions.0.restitution, bounds: [0.1, 0.5]}\n" + target,
+       {"bad.yaml:3", "tolerance must be in (0, 0.5)"}},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
