@@ -488,8 +488,8 @@ public:
     // the runs, one thread each, up to `cores` at a time; an evaluation on its own (an
     // optimiser's step) starts all its runs at once, up to three a core, and the system shares
     // the cores among them: its wall time is then its runs' total over the cores instead of
-    // whole rounds of `cores` runs (measured on 2 cores: three pours and two inclines in 51 s
-    // instead of 60 s)
+    // whole rounds of `cores` runs (measured on 2 cores: three pours and two inclines of stage 1
+    // in 60 s instead of 80 s)
     const std::size_t limit =
         evals_in(jobs) == 1 ? std::min(jobs.size(), static_cast<std::size_t>(3 * cores_)) : static_cast<std::size_t>(cores_);
     std::size_t next = 0;
