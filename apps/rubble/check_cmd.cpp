@@ -10,7 +10,6 @@
 #include <numbers>
 
 #include <fmt/format.h>
-#include <omp.h>
 #include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
@@ -109,15 +108,15 @@ double report_scenario(const Scenario& sc, bool quiet) {
 }
 
 /// This machine's speed now, in particle-steps per second on one thread: a short calibration
-/// run (about a second) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
+/// run (about half a second) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
 /// with its contact and rolling model, pressed 1 um into each other on a cubic lattice in a box
 /// open at the top (six contacts each, as in a settled bed) and given random velocities of 1 cm/s. It
 /// measures what a fixed rate cannot: this CPU, and whatever else is running on it now. A
 /// flowing or crushing charge rebuilds its lists more often and costs more per particle-step
 /// (docs/benchmarks.md gives measured rates of both kinds).
 double measured_rate(const Scenario& sc) {
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
+  const int threads = set_threads(0);
+  set_threads(1);
   SimConfig cfg;
   cfg.rolling = sc.rolling;
   cfg.limit_damping = sc.limit_damping;
@@ -157,7 +156,7 @@ double measured_rate(const Scenario& sc) {
     steps += 50;
     wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  omp_set_num_threads(threads);
+  set_threads(threads);
   return static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / wall;
 }
 
@@ -213,10 +212,11 @@ int check_study(const std::string& file, const std::string& profile) {
   const auto runs = study::plan_runs(spec);
   fmt::print("{}: study '{}' ({} profile) is valid: {} variants, {} runs on {} cores\n", file, spec.name, spec.profile,
              spec.variants.size(), runs.size(), spec.cores);
-  double total = 0;
+  double total = 0, rate = 0;
   for (const auto& r : runs) {
     Scenario sc = load_scenario(r.scenario_file, r.set);
     sc.seed = r.seed;
+    if (rate == 0) rate = measured_rate(sc);
     const double ps = report_scenario(sc, true);
     total += ps;
     if (r.replicate == 1) {
@@ -226,7 +226,6 @@ int check_study(const std::string& file, const std::string& profile) {
                  sc.breakage.enabled ? " (before breakage adds fragments)" : "");
     }
   }
-  const double rate = measured_rate(load_scenario(runs.front().scenario_file, runs.front().set));
   fmt::print("  expected cost: about {:.3g} particle-steps, {:.2g} core-hours at {:.3g} particle-steps/s per core (measured "
              "now on a probe bed)\n",
              total, total / rate / 3600, rate);
@@ -241,11 +240,12 @@ int check_calibration(const std::string& file, const std::string& profile) {
              spec.replicates);
   std::vector<double> start;
   for (const auto& p : spec.parameters) start.push_back(p.start);
-  double per_eval = 0, per_presearch = 0;
+  double per_eval = 0, per_presearch = 0, rate = 0;
   for (std::size_t k = 0; k < spec.stands.size(); ++k) {
     const auto& st = spec.stands[k];
     const Scenario sc = load_scenario(st.file, study::overrides_at(spec, k, start));
     probe_setup(sc, {}, true);
+    if (rate == 0) rate = measured_rate(sc);
     const int runs = st.replicates > 0 ? st.replicates : spec.replicates;
     const double ps = report_scenario(sc, true);
     per_eval += runs * ps;
@@ -266,7 +266,6 @@ int check_calibration(const std::string& file, const std::string& profile) {
       if (!p.stands.empty()) pre *= spec.presearch;
   }
   const double total = evals * per_eval + pre * per_presearch;
-  const double rate = measured_rate(load_scenario(spec.stands[0].file, study::overrides_at(spec, 0, start)));
   fmt::print("  expected cost: about {:.0f} evaluations at most (with the scans){}, {:.3g} particle-steps, {:.2g} h on {} "
              "cores at {:.3g} particle-steps/s per core (measured now on a probe bed)\n",
              evals, pre > 0 ? fmt::format(" and {:.0f} presearch points", pre) : std::string(), total,

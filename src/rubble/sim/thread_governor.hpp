@@ -9,8 +9,9 @@
 /// loaded, so rubble measures instead: the governor runs a short window (0.5 s of wall time)
 /// with the other choice now and then (15 s after a change, the interval doubling to at most
 /// 120 s while the choice stands; at once when the current rate falls below 80 % of what the
-/// other choice last gave) and keeps whichever gave more particle-steps per second. Results do not depend on the thread count (the force sums have a fixed order), so
-/// switching never changes them. The cost is the exploring windows at the slower count: one of
+/// other choice last gave) and keeps whichever gave more particle-steps per second. Results
+/// do not depend on the thread count (the force sums have a fixed order), so switching never
+/// changes them. The cost is the exploring windows at the slower count: one of
 /// 0.5 s every 15 s at first (3 %), every 120 s in a steady state (0.4 %).
 ///
 /// The governor only decides; the caller sets the count (omp_set_num_threads). The clock is

@@ -13,7 +13,6 @@
 #include <map>
 #include <numeric>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <thread>
 
@@ -439,6 +438,7 @@ class Calibrator {
 public:
   Calibrator(const CalibrationSpec& s, const CalibrateOptions& o) : s_(s), o_(o) {
     cores_ = o.cores > 0 ? o.cores : s.cores;
+    stand_wall_s_.assign(s.stands.size(), 0.0);
     for (const auto& t : s.targets) nscalar_ += t.curve_file.empty() ? 1 : 0;
     out_ = fs::absolute(o.out.empty() ? fs::path("rubble-out") / (s.profile == "full" ? s.name : s.name + "-" + s.profile)
                                       : fs::path(o.out));
@@ -490,8 +490,9 @@ public:
     // the cores among them: its wall time is then its runs' total over the cores instead of
     // whole rounds of `cores` runs (measured on 2 cores: three pours and two inclines of stage 1
     // in 60 s instead of 80 s)
+    const bool one_eval = std::all_of(jobs.begin(), jobs.end(), [&](const Job& j) { return j.eval == jobs.front().eval; });
     const std::size_t limit =
-        evals_in(jobs) == 1 ? std::min(jobs.size(), static_cast<std::size_t>(3 * cores_)) : static_cast<std::size_t>(cores_);
+        one_eval ? std::min(jobs.size(), static_cast<std::size_t>(3 * cores_)) : static_cast<std::size_t>(cores_);
     std::size_t next = 0;
     std::map<pid_t, std::pair<Job, std::chrono::steady_clock::time_point>> running;
     std::vector<std::size_t> touched;
@@ -530,7 +531,6 @@ public:
       }
       read_run(j.eval, j.stand, j.rep);
       touched.push_back(j.eval);
-      stand_wall_s_.resize(s_.stands.size(), 0.0);
       stand_wall_s_[j.stand] = took;
     }
     std::sort(touched.begin(), touched.end());
@@ -853,13 +853,8 @@ private:
   /// What a run of the stand is expected to take, for ordering only: its last run's wall time;
   /// before one is known, a replicated stand counts as longer than one run once an evaluation.
   [[nodiscard]] double expected_s(std::size_t stand) const {
-    if (stand < stand_wall_s_.size() && stand_wall_s_[stand] > 0) return stand_wall_s_[stand];
+    if (stand_wall_s_[stand] > 0) return stand_wall_s_[stand];
     return s_.stands[stand].replicates > 0 ? -2.0 : -1.0;
-  }
-  template <class Jobs> [[nodiscard]] static std::size_t evals_in(const Jobs& jobs) {
-    std::set<std::size_t> e;
-    for (const auto& j : jobs) e.insert(j.eval);
-    return e.size();
   }
   std::size_t nscalar_ = 0; // scalar targets (the others are curves)
   std::map<std::string, std::size_t> cache_;

@@ -30,7 +30,6 @@
 #include "rubble/io/archive.hpp"
 #include "rubble/io/vtk_writer.hpp"
 #include "rubble/io/xyz_reader.hpp"
-#include "rubble/sim/thread_governor.hpp"
 #include "rubble/study/machine.hpp"
 
 namespace rubble {
@@ -47,7 +46,6 @@ void set_omp_threads(int n) {
   (void)n;
 #endif
 }
-
 
 constexpr char kMagic[8] = {'R', 'U', 'B', 'C', 'K', 'P', 'T', '1'};
 constexpr std::uint32_t kFormat = 4; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts; 4: the energy replacements took (timeseries, simulation)
@@ -621,9 +619,9 @@ RunResult ScenarioRun::run() {
   const std::uint64_t step0 = sim_->steps();
   double ps_sum = 0; // particle-steps
   bool stopped = false;
-  ThreadGovernor governor(opt_.adapt_threads ? opt_.threads : 1);
-  int threads_now = governor.threads();
-  (void)governor.after_step(0, 0.0);
+  governor_ = ThreadGovernor(opt_.adapt_threads ? opt_.threads : 1);
+  int threads_now = governor_.threads();
+  (void)governor_.after_step(0, 0.0);
   while (sim_->steps() < total_steps) {
     const double t = sim_->time();
     for (auto& f : feeders_) {
@@ -642,21 +640,21 @@ RunResult ScenarioRun::run() {
     apply_sinks();
     ps_sum += static_cast<double>(sim_->particles().size());
     sim_->step();
-    if (governor.max_threads() > 1) {
-      const int t = governor.after_step(static_cast<double>(sim_->particles().size()),
-                                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    // one clock reading after the step, for the governor, the breakage timing and the progress line
+    const auto now = std::chrono::steady_clock::now();
+    if (governor_.max_threads() > 1) {
+      const int t = governor_.after_step(static_cast<double>(sim_->particles().size()),
+                                         std::chrono::duration<double>(now - t0).count());
       if (t != threads_now) set_omp_threads(threads_now = t);
     }
-    if (measure_) measure_->after_step(*sim_);
-    // a stand whose measurement is complete (`end_run`, an incline's onset) ends here: the rest
-    // of its time would measure nothing
-    const bool measured = measure_ && measure_->finished();
-    if (measured) ended_by_measurement_ = true;
     // Simulation::step() ends with the hook and, when it replaced particles, one list
     // rebuild for all of them: the time from the hook's return to here is that rebuild
     if (breakage_ && breakage_->timing().replaced_last_step)
-      rebuild_after_breakage_s_ +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - breakage_->timing().last_end).count();
+      rebuild_after_breakage_s_ += std::chrono::duration<double>(now - breakage_->timing().last_end).count();
+    if (measure_) measure_->after_step(*sim_);
+    // a stand whose measurement is complete (`end_run`, an incline's onset) ends here: the rest
+    // of its time would measure nothing
+    const bool measured = ended_by_measurement();
     const std::uint64_t s = sim_->steps();
     if (static_cast<double>(s) >= next_output_ || s == total_steps || measured) {
       record_row();
@@ -675,7 +673,6 @@ RunResult ScenarioRun::run() {
       break;
     }
     if (measured) break;
-    const auto now = std::chrono::steady_clock::now();
     const double since = std::chrono::duration<double>(now - last_print).count();
     if (!opt_.quiet && (since > (tty ? 0.25 : 10.0) || s == total_steps)) {
       last_print = now;
@@ -691,8 +688,7 @@ RunResult ScenarioRun::run() {
     }
   }
   if (tty && !opt_.quiet) fmt::print("\n");
-  if (threads_now != governor.max_threads()) set_omp_threads(governor.max_threads());
-  governed_ = {governor.max_threads() > 1, governor.decisions(), governor.rate_full(), governor.rate_one(), threads_now};
+  if (threads_now != governor_.max_threads()) set_omp_threads(governor_.max_threads());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_tables();
   if (stopped) {
@@ -874,9 +870,9 @@ void ScenarioRun::add_performance_summary(nlohmann::json& summary, double wall_s
   summary["wall_time_s"] = wall_s;
   summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
   summary["threads"] = opt_.threads;
-  if (governed_.on)
-    summary["thread_governor"] = {{"decisions", governed_.decisions}, {"rate_full_threads", governed_.rate_full},
-                                  {"rate_one_thread", governed_.rate_one}, {"threads_at_end", governed_.at_end}};
+  if (governor_.max_threads() > 1)
+    summary["thread_governor"] = {{"decisions", governor_.decisions()}, {"rate_full_threads", governor_.rate_full()},
+                                  {"rate_one_thread", governor_.rate_one()}, {"threads_at_end", governor_.threads()}};
   nlohmann::json ray = nlohmann::json::array();
   for (const auto& r : sim_->rayleigh()) ray.push_back({{"material", r.material}, {"r_min_m", r.r_min}, {"rayleigh_time_s", r.t_rayleigh}});
   summary["rayleigh"] = ray;
@@ -910,7 +906,7 @@ nlohmann::json ScenarioRun::summary_json(double wall_s, bool completed, double p
   summary["completed"] = completed;
   summary["seed"] = sc_.seed;
   summary["time_s"] = sim_->time();
-  summary["ended_by"] = !completed ? "signal" : ended_by_measurement_ ? "measurement" : "end";
+  summary["ended_by"] = !completed ? "signal" : ended_by_measurement() ? "measurement" : "end";
   summary["steps"] = sim_->steps();
   summary["time_step_s"] = sc_.dt;
   summary["particles"] = ps.size() - ps.removed_count();

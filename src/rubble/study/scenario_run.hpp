@@ -12,6 +12,7 @@
 #include "rubble/feed/feeder.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/sim/simulation.hpp"
+#include "rubble/sim/thread_governor.hpp"
 
 namespace rubble {
 
@@ -145,13 +146,9 @@ private:
   std::vector<double> frame_times_;
   double initial_mass_ = 0, lost_mass_ = 0;
   double rebuild_after_breakage_s_ = 0; ///< list rebuilds after breakage replacements, this process [s]
-  bool ended_by_measurement_ = false;
-  struct Governed {
-    bool on = false;
-    int decisions = 0;
-    double rate_full = 0, rate_one = 0;
-    int at_end = 0;
-  } governed_; ///< what the ThreadGovernor measured and chose (summary.json)   ///< a measurement with `end_run` completed before the end
+  ThreadGovernor governor_{1}; ///< the thread count of run(); what it measured goes to summary.json
+  /// A measurement with `end_run` has what it measures: the run ends (or ended) there.
+  [[nodiscard]] bool ended_by_measurement() const { return measure_ && measure_->finished(); }
   double next_output_ = 0, next_checkpoint_ = 0;
   std::uint64_t frame_ = 0;
   bool walls_per_frame_ = false;
