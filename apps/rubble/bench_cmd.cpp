@@ -125,9 +125,12 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
   const std::size_t builds0 = sim.neighbors().stats().builds, wall_builds0 = sim.neighbors().stats().wall_builds;
   std::function<void(std::size_t)> progress;
   if (state && o.every > 0) progress = [&](std::size_t) { fmt::print("{}", state(sim)); std::fflush(stdout); };
+  sim.time_phases(true);
   const auto t0 = std::chrono::steady_clock::now();
   sim.run(static_cast<std::size_t>(o.steps), progress, static_cast<std::size_t>(std::max(o.every, 0)));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Simulation::StepTimes ph = sim.step_times();
+  sim.time_phases(false);
   const auto n = static_cast<double>(sim.particles().size());
   const auto dg = sim.diagnostics();
   const auto& st = sim.neighbors().stats();
@@ -138,6 +141,20 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
              2.0 * static_cast<double>(dg.contacts) / n + static_cast<double>(dg.wall_contacts) / n,
              st.builds - builds0, st.wall_builds - wall_builds0);
   if (state && o.every <= 0) fmt::print("{}", state(sim));
+  // per phase: ms a step and ns a particle-step; the force loop split by evaluating pairs and
+  // walls alone (5 evaluations each, springs not advanced)
+  {
+    const double s = static_cast<double>(std::max<std::size_t>(ph.steps, 1));
+    auto cell = [&](const char* name, double t) {
+      return fmt::format("{} {:.3f} ms ({:.1f} ns/PS, {:.1f} %)", name, 1e3 * t / s, 1e9 * t / (s * n), 100 * t / wall);
+    };
+    constexpr int kReps = 5;
+    const auto [tp, tw] = sim.time_force_parts(kReps);
+    fmt::print("# phases per step: {}; {}; {}; {} [pairs {:.3f} ms, walls {:.3f} ms alone]; {}; {}; {}\n",
+               cell("drift", ph.drift), cell("parts", ph.parts), cell("lists", ph.lists), cell("forces", ph.forces),
+               1e3 * tp / kReps, 1e3 * tw / kReps, cell("gather+kick", ph.gather), cell("reductions+parts", ph.finish),
+               cell("hook", ph.hook));
+  }
   fmt::print("# memory: {:.0f} bytes/particle in arrays ({:.0f} particles, {:.0f} lists), peak RSS {:.1f} MiB ({:.0f} bytes/particle above start-up)\n",
              static_cast<double>(sim.bytes()) / n, static_cast<double>(sim.particles().bytes()) / n,
              static_cast<double>(sim.neighbors().bytes()) / n, peak_rss_bytes() / (1 << 20), (peak_rss_bytes() - rss0) / n);

@@ -210,6 +210,110 @@ TEST(NeighborHistory, SurvivesReorderAndCompaction) {
   EXPECT_GT(flipped, checked / 10);     // and many changed owner
 }
 
+// Exact test (issue 11, item 2): removing particles and appending new ones with update()
+// gives the list that a build at the reference positions with the same levels gives: the
+// same pairs, owners and order, the same wall candidates, every survivor's history kept and
+// the new particles' zero. That is what a restart rebuilds, so restarts stay exact. The new
+// particles span radii below the smallest (clamped to level 0) and above the largest of
+// the build, and arrive in two batches while the survivors have moved (less than half the
+// skin) from their reference positions.
+TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
+  double side = 0;
+  const double r_min = 0.2e-3, r_max = 5e-3, skin = 0.1e-3;
+  ParticleStore ps = random_cloud(2500, r_min, r_max, 21, 1.2, side);
+  std::vector<WallElement> walls;
+  const Vec3 nrm[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (int k = 0; k < 6; ++k) {
+    WallElement w;
+    w.id = static_cast<WallElementId>(k + 1);
+    w.normal = nrm[k];
+    w.point = (k % 2 == 0) ? Vec3{0, 0, 0} : Vec3{side, side, side};
+    walls.push_back(w);
+  }
+  NeighborList nl(NeighborConfig{skin, 256, /*rolling_history=*/true});
+  nl.build(ps, walls, {});
+  auto set_history = [&] {
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k) {
+        nl.shear()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 0.0);
+        nl.rolling()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 1.0);
+      }
+      for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
+        nl.wall_shear()[k] = wall_hist(ps.id()[i], nl.wall_element()[k] + 1);
+    }
+  };
+  set_history();
+  const CounterRng rng(5);
+  std::uint64_t ctr = 0;
+  ParticleId next_id = 100000;
+  std::set<ParticleId> newcomers;
+  for (int batch = 0; batch < 2; ++batch) {
+    // the survivors drift by up to 0.45 skin from their reference positions
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      double u[4];
+      rng.uniform4(ctr++, u);
+      ps.x()[i] = nl.reference_positions()[i] + 0.26 * skin * Vec3{2 * u[0] - 1, 2 * u[1] - 1, 2 * u[2] - 1};
+    }
+    std::vector<Index> kept;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (rng.uniform(ctr++) < 0.1) ps.mark_removed(static_cast<Index>(i));
+      else kept.push_back(static_cast<Index>(i));
+    }
+    ps.compact();
+    for (int q = 0; q < 300; ++q) {
+      double u[4];
+      rng.uniform4(ctr++, u);
+      ParticleInit p;
+      p.id = next_id++;
+      p.radius = 0.5 * r_min * std::pow(6 * r_max / r_min, u[3]); // 0.1 .. 15 mm
+      p.density = 2500;
+      p.position = {side * u[0], side * u[1], side * u[2]};
+      ps.add(p);
+      newcomers.insert(p.id);
+    }
+    nl.update(ps, walls, {}, kept);
+  }
+  EXPECT_EQ(nl.stats().builds, 1u);
+  EXPECT_EQ(nl.stats().updates, 2u);
+
+  // the reference: a build at the reference positions with the same level base
+  ParticleStore ref = ps;
+  std::copy(nl.reference_positions(), nl.reference_positions() + ps.size(), ref.x());
+  NeighborList full(NeighborConfig{skin, 256, true});
+  full.build(ref, walls, WallIndex{}, {}, nl.level_base());
+  ASSERT_EQ(full.num_particles(), nl.num_particles());
+  ASSERT_EQ(full.num_pairs(), nl.num_pairs());
+  ASSERT_GT(nl.num_pairs(), 3000u);
+  const std::size_t n = ps.size();
+  EXPECT_TRUE(std::equal(nl.begin(), nl.begin() + n + 1, full.begin()));
+  EXPECT_TRUE(std::equal(nl.partner(), nl.partner() + nl.num_pairs(), full.partner()));
+  ASSERT_EQ(full.num_wall_pairs(), nl.num_wall_pairs());
+  EXPECT_TRUE(std::equal(nl.wall_begin(), nl.wall_begin() + n + 1, full.wall_begin()));
+  EXPECT_TRUE(std::equal(nl.wall_element(), nl.wall_element() + nl.num_wall_pairs(), full.wall_element()));
+  // histories: the survivors' by id, the newcomers' zero
+  std::size_t with_newcomer = 0, kept_history = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k) {
+      const ParticleId a = ps.id()[i], b = ps.id()[nl.partner()[k]];
+      if (newcomers.count(a) || newcomers.count(b)) {
+        ASSERT_EQ(nl.shear()[k], Vec3{});
+        ++with_newcomer;
+      } else {
+        ASSERT_EQ(nl.shear()[k], hist(a, b, 0.0)) << "pair " << a << "-" << b;
+        ASSERT_EQ(nl.rolling()[k], hist(a, b, 1.0));
+        ++kept_history;
+      }
+    }
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
+      ASSERT_EQ(nl.wall_shear()[k], newcomers.count(ps.id()[i]) ? Vec3{} : wall_hist(ps.id()[i], nl.wall_element()[k] + 1));
+  }
+  EXPECT_GT(with_newcomer, 500u); // the newcomers found partners, small and large
+  EXPECT_GT(kept_history, 2000u);
+  // cross slots agree with the rebuilt list's
+  EXPECT_EQ(nl.stats().cross_slots, full.stats().cross_slots);
+  EXPECT_TRUE(std::equal(nl.gather_begin(), nl.gather_begin() + n + 1, full.gather_begin()));
+}
+
 // A particle that is new at a rebuild (kNone in new_to_old) starts with zero history.
 TEST(NeighborHistory, NewParticlesStartWithZeroHistory) {
   ParticleStore ps;

@@ -1,5 +1,6 @@
 // Simulation-level unit tests: contact history across sorted rebuilds and run-time removal,
 // diagnostics against closed forms, and the forces after setup() (BUG, skipped).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -144,6 +145,148 @@ TEST(HistoryAtRunTime, SurvivesRemovalAndAddition) {
   EXPECT_EQ(s.particles().size(), 4u); // 1, 2, 3 and 5
   EXPECT_EQ(test::index_of(s.particles(), 4), static_cast<Index>(-1));
   EXPECT_LT(moved, 0.01 * slip_if_reset);
+}
+
+/// Removes two particles and adds three above the pile every 7th step, and checks before
+/// each change that every touching pair and every wall contact is in the lists.
+class ComeAndGo : public StepHook {
+public:
+  explicit ComeAndGo(double side) : side_(side) {}
+  void after_step(Simulation& s) override {
+    const auto& ps = s.particles();
+    const auto& nl = s.neighbors();
+    const std::size_t n = ps.size();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const double cut = ps.radius()[i] + ps.radius()[j];
+        if (norm2(ps.x()[i] - ps.x()[j]) >= cut * cut) continue;
+        ++touching;
+        bool listed = false;
+        for (Index k = nl.begin()[i]; k < nl.begin()[i + 1] && !listed; ++k) listed = nl.partner()[k] == j;
+        for (Index k = nl.begin()[j]; k < nl.begin()[j + 1] && !listed; ++k) listed = nl.partner()[k] == i;
+        missing += !listed;
+      }
+    // the box floor (element 4 of add_box: z = 0)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (ps.x()[i].z >= ps.radius()[i]) continue;
+      bool listed = false;
+      for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1] && !listed; ++k) listed = nl.wall_element()[k] == 4;
+      missing += !listed;
+    }
+    if (++step_ % 7 != 0) return;
+    // by rank of id, so that both runs remove the same particles whatever their order
+    std::vector<std::pair<ParticleId, Index>> by_id(n);
+    for (std::size_t i = 0; i < n; ++i) by_id[i] = {ps.id()[i], static_cast<Index>(i)};
+    std::sort(by_id.begin(), by_id.end());
+    for (int q = 0; q < 2; ++q)
+      s.remove_particle(by_id[static_cast<std::size_t>(rng_.uniform(ctr_++) * static_cast<double>(n))].second);
+    for (int q = 0; q < 3; ++q) {
+      ParticleInit p;
+      for (;;) { // a free spot above the pile
+        double u[4];
+        rng_.uniform4(ctr_++, u);
+        p.radius = 0.6e-3 + 0.4e-3 * u[3];
+        p.position = {p.radius + (side_ - 2 * p.radius) * u[0], p.radius + (side_ - 2 * p.radius) * u[1],
+                      0.012 + 0.006 * u[2]};
+        bool free = true;
+        for (std::size_t i = 0; i < ps.size() && free; ++i) {
+          const double cut = ps.radius()[i] + p.radius;
+          free = norm2(ps.x()[i] - p.position) >= cut * cut;
+        }
+        if (free) break;
+      }
+      p.velocity = {0, 0, -0.5};
+      p.id = next_id_++;
+      s.add_particle(p, "rock");
+    }
+  }
+  std::size_t touching = 0, missing = 0;
+
+private:
+  double side_;
+  std::size_t step_ = 0;
+  CounterRng rng_{9};
+  std::uint64_t ctr_ = 0;
+  ParticleId next_id_ = 1000;
+};
+
+/// The pile of drop() with particles coming and going, the lists updated or rebuilt.
+StateById come_and_go(bool updates, std::size_t steps, std::size_t* builds, std::size_t* updates_done,
+                      std::size_t* missing, std::size_t* touching) {
+  const MaterialTable t = test::one_material("rock", 5e7, 0.3, 2500.0, 0.3, 0.5, 0.1);
+  SimConfig cfg;
+  cfg.dt = 4e-6;
+  cfg.skin = 0.05e-3;
+  cfg.chunk_size = 64;
+  cfg.rolling = RollingModel::Epsd;
+  cfg.list_updates = updates;
+  cfg.gravity = {0, 0, -100}; // packs the pile within the run: lasting contacts and springs
+  Simulation s(t, cfg);
+  constexpr double kGap = 2.1e-3;
+  constexpr int kN = 6;
+  s.add_box({0, 0, 0}, {kN * kGap, kN * kGap, 1.0}, "rock", {"top"});
+  const CounterRng rng(5);
+  std::uint64_t k = 0;
+  for (int iz = 0; iz < 4; ++iz)
+    for (int iy = 0; iy < kN; ++iy)
+      for (int ix = 0; ix < kN; ++ix, ++k) {
+        double u[4];
+        rng.uniform4(k, u);
+        ParticleInit p;
+        p.radius = 0.6e-3 + 0.4e-3 * u[0];
+        p.position = {(ix + 0.5) * kGap, (iy + 0.5) * kGap, (iz + 0.5) * kGap};
+        p.velocity = {0.5 * (u[1] - 0.5), 0.5 * (u[2] - 0.5), -0.5};
+        p.id = k + 1;
+        s.add_particle(p, "rock");
+      }
+  ComeAndGo hook(kN * kGap);
+  s.set_step_hook(&hook);
+  s.setup();
+  s.run(steps);
+  StateById out;
+  const auto& ps = s.particles();
+  for (std::size_t i = 0; i < ps.size(); ++i) out[ps.id()[i]] = {ps.x()[i], ps.v()[i], ps.w()[i]};
+  *builds = s.neighbors().stats().builds;
+  *updates_done = s.neighbors().stats().updates;
+  *missing = hook.missing;
+  *touching = hook.touching;
+  return out;
+}
+
+// Issue 11, item 2: particles removed and added every 7th step update the lists instead of
+// rebuilding them. Every touching pair and floor contact must be listed at every step
+// (exact), and the run must agree with the same run that rebuilds at every change: both
+// lists are exact, so the runs differ by summation order only, which this pile amplifies to
+// about 1e-13 in 1000 steps (HistoryAcrossSort); a contact missed, or a history lost or
+// misplaced at an update, differs by order 1e-1. Tolerance 1e-9 relative, as there.
+TEST(ListUpdates, ParticlesThatComeAndGoKeepTheRunOfFullRebuilds) {
+  test::ScopedThreads threads(1);
+  std::size_t b_up = 0, b_full = 0, u_up = 0, u_full = 0, miss_up = 0, miss_full = 0, touch = 0, touch_full = 0;
+  const StateById a = come_and_go(true, 2000, &b_up, &u_up, &miss_up, &touch);
+  const StateById b = come_and_go(false, 2000, &b_full, &u_full, &miss_full, &touch_full);
+  std::printf("[measured] updates: %zu builds + %zu updates; rebuilds: %zu builds; %zu touching pairs seen\n", b_up,
+              u_up, b_full, touch);
+  EXPECT_EQ(miss_up, 0u);
+  EXPECT_EQ(miss_full, 0u);
+  EXPECT_GT(touch, 10000u); // contacts throughout (measured 13,132 pair-steps)
+  EXPECT_GE(u_up, 285u);    // every change (2000 / 7) is an update
+  EXPECT_EQ(u_full, 0u);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 144u + 285u); // 144 + 285 x (3 - 2), more where a particle was drawn twice
+  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0;
+  for (const auto& [id, sa] : a) {
+    const auto& sb = b.at(id);
+    dx = std::max(dx, norm(sa[0] - sb[0]));
+    dv = std::max(dv, norm(sa[1] - sb[1]));
+    dw = std::max(dw, norm(sa[2] - sb[2]));
+    vmax = std::max(vmax, norm(sa[1]));
+    wmax = std::max(wmax, norm(sa[2]));
+  }
+  std::printf("[measured] max |dx| = %.2e m, |dv|/vmax = %.2e, |dw|/wmax = %.2e\n", dx, dv / vmax, dw / wmax);
+  ASSERT_GT(wmax, 10.0);
+  EXPECT_LT(dx, 1e-9 * 0.6e-3);
+  EXPECT_LT(dv, 1e-9 * vmax);
+  EXPECT_LT(dw, 1e-9 * wmax);
 }
 
 // Diagnostics against closed forms: two spheres overlapping by delta at rest.

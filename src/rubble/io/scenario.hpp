@@ -159,6 +159,7 @@ struct Scenario {
   RollingModel rolling = RollingModel::CdtEdem; // EDEM's standard form, as the paper's coefficients mean
   bool limit_damping = false; // contact.limit_damping: the normal force never attractive (PairParams)
   double skin = 0;
+  bool list_updates = true; // contact.list_updates: false rebuilds every list when particles come or go
   std::vector<GeometrySpec> geometry;
   std::vector<InitialParticlesSpec> particles;
   std::vector<FeedSpec> feed;

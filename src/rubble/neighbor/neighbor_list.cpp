@@ -17,7 +17,9 @@ namespace rubble {
 namespace {
 
 constexpr std::size_t kBlock = 1024; // particles per block of the parallel list build
-constexpr int kMaxLevels = 24;
+constexpr int kMaxLevels = NeighborList::Grid::kMaxLevels;
+using Grid = NeighborList::Grid;
+using Level = NeighborList::GridLevel;
 
 std::uint64_t next_pow2(std::uint64_t v) {
   std::uint64_t p = 1;
@@ -32,14 +34,6 @@ inline std::uint64_t cell_hash(std::int64_t cx, std::int64_t cy, std::int64_t cz
   return (h ^ (h >> 29)) & mask;
 }
 
-struct Level {
-  double cell = 0;       // cell edge
-  double rmax = 0;       // largest radius on the level
-  std::uint64_t mask = 0;
-  std::size_t offset = 0; // first bucket of the level in the shared bucket table
-  std::size_t count = 0;  // particles on the level
-};
-
 /// Finds the stored position of `key` in the sorted range [first, last), or kNone.
 Index find_sorted(const Index* first, const Index* last, Index key) {
   const Index* it = std::lower_bound(first, last, key);
@@ -51,11 +45,11 @@ template <class... V> void release(V&... v) { (std::decay_t<V>().swap(v), ...); 
 } // namespace
 
 void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
-                         std::span<const Index> new_to_old) {
+                         std::span<const Index> new_to_old, LevelBase base) {
   keep_active_history();
   release(x0_); // rewritten below; freeing it first lowers the build's peak memory
 
-  find_pairs(ps, walls, index);
+  find_pairs(ps, walls, index, base);
   carry_history(new_to_old, ps, walls);
   build_cross_slots();
   // the previous lists are only needed during the carry-over; free them so that resident
@@ -65,7 +59,7 @@ void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> w
   release(old_wid_);
   for (auto& v : block_partners_) release(v);
   for (auto& v : block_walls_) release(v);
-  release(level_of_, cell_start_, cell_items_); // grid scratch: rebuilt at every build
+  // the grid (level_of_, cell_start_, cell_items_) stays for updates
 
   x0_.assign(ps.x(), ps.x() + ps.size());
   ++stats_.builds;
@@ -120,15 +114,6 @@ void NeighborList::keep_active_history() {
 
 namespace {
 
-/// The grid of the list build: one hashed cell grid per level of radii (factors of 2 from the
-/// smallest radius), all in one bucket table, cells counted from the lowest particle corner.
-struct Grid {
-  std::array<Level, kMaxLevels> lev{};
-  int nlev = 1;
-  Vec3 lo;
-  std::size_t nbuckets = 0;
-};
-
 std::int64_t cell_of(double v, double o, double h) { return static_cast<std::int64_t>(std::floor((v - o) / h)); }
 
 /// Refuses a particle at a non-finite position (the run became unstable).
@@ -140,9 +125,16 @@ void check_finite(const ParticleStore& ps, std::size_t i) {
                                          "through a wall)", ps.id()[i], x[i].x, x[i].y, x[i].z));
 }
 
+/// The level of radius r with level base rmin and nlev levels.
+Index level_for(double r, double rmin, int nlev) {
+  const int L = static_cast<int>(std::floor(std::log2(r / rmin) + 1e-12));
+  return static_cast<Index>(std::clamp(L, 0, nlev - 1));
+}
+
 /// The levels of radii (the level of every particle in `level_of`), their cell edges
-/// (2 rmax + skin) and their share of the bucket table.
-Grid make_levels(const ParticleStore& ps, double skin, std::vector<Index>& level_of) {
+/// (2 rmax + skin) and their share of the bucket table; the level base from the smallest
+/// radius, or `base` where it is set (a restore).
+Grid make_levels(const ParticleStore& ps, double skin, std::vector<Index>& level_of, LevelBase base) {
   const std::size_t n = ps.size();
   const Vec3* x = ps.x();
   const double* r = ps.radius();
@@ -158,14 +150,19 @@ Grid make_levels(const ParticleStore& ps, double skin, std::vector<Index>& level
     g.lo.y = std::min(g.lo.y, x[i].y);
     g.lo.z = std::min(g.lo.z, x[i].z);
   }
-  if (rmax > 0) g.nlev = std::min(kMaxLevels, 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12)));
+  if (base.rmin > 0) {
+    rmin = base.rmin;
+    g.nlev = static_cast<int>(base.nlev);
+  } else if (rmax > 0) {
+    g.nlev = std::min(kMaxLevels, 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12)));
+  }
+  g.rmin = rmax > 0 ? rmin : 0.0;
   level_of.assign(n, 0);
   auto& lev = g.lev;
   for (std::size_t i = 0; i < n; ++i) {
     if (ps.removed(static_cast<Index>(i))) continue;
-    int L = static_cast<int>(std::floor(std::log2(r[i] / rmin) + 1e-12));
-    L = std::clamp(L, 0, g.nlev - 1);
-    level_of[i] = static_cast<Index>(L);
+    const Index L = level_for(r[i], rmin, g.nlev);
+    level_of[i] = L;
     lev[L].count++;
     lev[L].rmax = std::max(lev[L].rmax, r[i]);
   }
@@ -249,10 +246,13 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
 
 } // namespace
 
-void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index) {
+void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                              LevelBase base) {
   const std::size_t n = ps.size();
   const double skin = cfg_.skin;
-  const Grid g = make_levels(ps, skin, level_of_);
+  grid_ = make_levels(ps, skin, level_of_, base);
+  inserted_.clear();
+  const Grid& g = grid_;
   stats_.levels = static_cast<std::size_t>(g.nlev);
   sort_into_buckets(ps, g, level_of_, cell_start_, cell_items_);
 
@@ -477,6 +477,173 @@ void NeighborList::build_cross_slots() {
   for (std::size_t s = 0; s < nslots; ++s) gather_slot_[fill[target[s]]++] = static_cast<Index>(s);
 }
 
+Index NeighborList::level_of_radius(double r) const { return level_for(r, grid_.rmin, grid_.nlev); }
+
+void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
+                                      std::vector<std::uint64_t>& buckets) const {
+  // Owners as in a build: the particle on the finer level, on one level the lower index.
+  // Every other particle has a lower index than i, so it owns the pair when its level is
+  // not coarser than i's. The test is the build's: |x0_i - x0_j| < r_i + r_j + skin, which
+  // is symmetric to the bit.
+  const Vec3* x0 = x0_.data();
+  const double* r = ps.radius();
+  const double skin = cfg_.skin;
+  const Vec3 xi = x0[i];
+  const double ri = r[i];
+  const Index Li = level_of_[i];
+  auto consider = [&](Index j) {
+    const double cut = ri + r[j] + skin;
+    if (!(norm2(x0[j] - xi) < cut * cut)) return;
+    if (level_of_[j] <= Li) out.emplace_back(j, i);
+    else out.emplace_back(i, j);
+  };
+  const Grid& g = grid_;
+  for (int L = 0; L < g.nlev; ++L) {
+    const Level& l = g.lev[L];
+    if (l.count == 0) continue;
+    // i may be far larger than this level's cells (a big fragment, fine debris): scan the
+    // cells within reach, or the level's particles one by one where they are fewer
+    const double reach = ri + l.rmax + skin;
+    std::int64_t lo[3], hi[3];
+    const double v[3] = {xi.x, xi.y, xi.z}, o[3] = {g.lo.x, g.lo.y, g.lo.z};
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = cell_of(v[a] - reach, o[a], l.cell);
+      hi[a] = cell_of(v[a] + reach, o[a], l.cell);
+      cells *= static_cast<double>(hi[a] - lo[a] + 1);
+    }
+    const std::size_t b0 = l.offset, b1 = l.offset + l.mask + 1;
+    if (cells >= static_cast<double>(l.count)) {
+      for (Index s = cell_start_[b0]; s < cell_start_[b1]; ++s)
+        if (cell_items_[s] != kNone) consider(cell_items_[s]);
+      continue;
+    }
+    buckets.clear();
+    for (std::int64_t cz = lo[2]; cz <= hi[2]; ++cz)
+      for (std::int64_t cy = lo[1]; cy <= hi[1]; ++cy)
+        for (std::int64_t cx = lo[0]; cx <= hi[0]; ++cx) buckets.push_back(b0 + cell_hash(cx, cy, cz, l.mask));
+    std::sort(buckets.begin(), buckets.end()); // hashed cells may collide: each bucket once
+    buckets.erase(std::unique(buckets.begin(), buckets.end()), buckets.end());
+    for (const std::uint64_t b : buckets)
+      for (Index s = cell_start_[b]; s < cell_start_[b + 1]; ++s)
+        if (cell_items_[s] != kNone) consider(cell_items_[s]);
+  }
+  // the particles inserted since the build (in index order, all below i)
+  for (const Index j : inserted_) {
+    if (j >= i) break;
+    consider(j);
+  }
+}
+
+void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                          std::span<const Index> kept) {
+  const std::size_t old_n = num_particles(), n = ps.size(), nk = kept.size();
+  if (old_n == 0 || nk > n || ps.removed_count() > 0)
+    throw std::logic_error("NeighborList::update: no list to update, or the store holds removed particles");
+  for (std::size_t k = 0; k < nk; ++k)
+    if (kept[k] >= old_n || (k > 0 && kept[k] <= kept[k - 1]))
+      throw std::logic_error("NeighborList::update: survivors must keep their order");
+  const bool epsd = cfg_.rolling_history;
+  // 1. the survivors' lists, renumbered (order kept, so every list stays sorted)
+  std::vector<Index> to_new(old_n, kNone);
+  for (std::size_t k = 0; k < nk; ++k) to_new[kept[k]] = static_cast<Index>(k);
+  const bool dropped = nk < old_n;
+  if (dropped) {
+    std::size_t w = 0, ww = 0;
+    std::vector<Index> nb(nk + 1, 0), nwb(nk + 1, 0);
+    for (std::size_t k = 0; k < nk; ++k) {
+      const Index i = kept[k];
+      for (Index q = begin_[i]; q < begin_[i + 1]; ++q) {
+        const Index j = to_new[partner_[q]];
+        if (j == kNone) continue;
+        partner_[w] = j;
+        shear_[w] = shear_[q];
+        if (epsd) roll_[w] = roll_[q];
+        ++w;
+      }
+      nb[k + 1] = static_cast<Index>(w);
+      for (Index q = wbegin_[i]; q < wbegin_[i + 1]; ++q, ++ww) {
+        welem_[ww] = welem_[q];
+        wid_[ww] = wid_[q];
+        wshear_[ww] = wshear_[q];
+        if (epsd) wroll_[ww] = wroll_[q];
+      }
+      nwb[k + 1] = static_cast<Index>(ww);
+      x0_[k] = x0_[i];
+      level_of_[k] = level_of_[i];
+    }
+    partner_.resize(w);
+    shear_.resize(w);
+    if (epsd) roll_.resize(w);
+    welem_.resize(ww);
+    wid_.resize(ww);
+    wshear_.resize(ww);
+    if (epsd) wroll_.resize(ww);
+    begin_.swap(nb);
+    wbegin_.swap(nwb);
+    for (Index& it : cell_items_)
+      if (it != kNone) it = to_new[it];
+    std::size_t keep = 0;
+    for (const Index j : inserted_)
+      if (to_new[j] != kNone) inserted_[keep++] = to_new[j];
+    inserted_.resize(keep);
+  }
+  x0_.resize(nk);
+  level_of_.resize(nk);
+  // 2. the new particles: reference positions, levels, pairs and wall candidates
+  std::vector<std::pair<Index, Index>> added;
+  std::vector<std::uint64_t> buckets;
+  std::vector<Index> wscratch, wnew;
+  std::vector<Index> wcount(n - nk, 0);
+  for (std::size_t i = nk; i < n; ++i) {
+    x0_.push_back(ps.x()[i]);
+    level_of_.push_back(level_of_radius(ps.radius()[i]));
+  }
+  for (std::size_t i = nk; i < n; ++i) {
+    new_particle_pairs(ps, static_cast<Index>(i), added, buckets);
+    inserted_.push_back(static_cast<Index>(i));
+    const std::size_t before = wnew.size();
+    find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, wscratch, wnew);
+    wcount[i - nk] = static_cast<Index>(wnew.size() - before);
+  }
+  // 3. the added pairs into the lists: an owner's new partners are all new particles, so they
+  //    follow its old ones
+  std::sort(added.begin(), added.end());
+  std::vector<Index> nb(n + 1, 0);
+  for (std::size_t i = 0; i < nk; ++i) nb[i + 1] = begin_[i + 1] - begin_[i];
+  for (const auto& [o, p] : added) nb[o + 1]++;
+  for (std::size_t i = 0; i < n; ++i) nb[i + 1] += nb[i];
+  std::vector<Index> np(nb[n]);
+  std::vector<Vec3> ns(nb[n], Vec3{}), nr(epsd ? nb[n] : 0, Vec3{});
+  std::vector<Index> fill(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    fill[i] = nb[i];
+    if (i >= nk) continue;
+    for (Index q = begin_[i]; q < begin_[i + 1]; ++q, ++fill[i]) {
+      np[fill[i]] = partner_[q];
+      ns[fill[i]] = shear_[q];
+      if (epsd) nr[fill[i]] = roll_[q];
+    }
+  }
+  for (const auto& [o, p] : added) np[fill[o]++] = p;
+  begin_.swap(nb);
+  partner_.swap(np);
+  shear_.swap(ns);
+  roll_.swap(nr);
+  // walls: the new particles' rows follow the survivors'
+  wbegin_.resize(n + 1);
+  for (std::size_t i = nk; i < n; ++i) wbegin_[i + 1] = wbegin_[i] + wcount[i - nk];
+  welem_.insert(welem_.end(), wnew.begin(), wnew.end());
+  for (const Index e : wnew) wid_.push_back(walls[e].id);
+  wshear_.resize(welem_.size(), Vec3{});
+  if (epsd) wroll_.resize(welem_.size(), Vec3{});
+  build_cross_slots();
+  ++stats_.updates;
+  stats_.pairs = partner_.size();
+  stats_.wall_pairs = welem_.size();
+  stats_.cross_slots = cross_f_.size();
+}
+
 void NeighborList::export_history(const ParticleStore& ps, std::vector<PairHistory>& pairs,
                                   std::vector<WallHistory>& walls) const {
   const ParticleId* id = ps.id();
@@ -498,9 +665,9 @@ void NeighborList::export_history(const ParticleStore& ps, std::vector<PairHisto
 void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                            std::size_t builds, const std::vector<PairHistory>& pair_hist,
                            const std::vector<WallHistory>& wall_hist, const std::vector<Index>& wall_counts,
-                           const std::vector<Index>& wall_elements) {
+                           const std::vector<Index>& wall_elements, LevelBase base) {
   *this = NeighborList(cfg_);
-  build(ps, walls, index, {});
+  build(ps, walls, index, {}, base);
   stats_.builds = builds;
   if (!wall_counts.empty() || !wall_elements.empty()) {
     const std::size_t n = ps.size();
@@ -556,7 +723,7 @@ std::size_t NeighborList::bytes() const {
                   vb(wshear_) + vb(wroll_) + vb(old_begin_) + vb(old_partner_) + vb(old_shear_) +
                   vb(old_roll_) + vb(old_wbegin_) + vb(old_welem_) + vb(old_wid_) + vb(old_wshear_) +
                   vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_slot_) +
-                  vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_);
+                  vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_) + vb(inserted_);
   for (const auto& v : block_partners_) b += vb(v);
   for (const auto& v : block_walls_) b += vb(v);
   return b;

@@ -18,6 +18,8 @@
 /// indices (independent of the thread count). A chunk adds pair forces directly to the
 /// partners inside the chunk; forces on partners in other chunks go to "cross slots", which
 /// are summed per particle afterwards in slot order. Every sum thus has one fixed order.
+#include <array>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -57,6 +59,15 @@ struct NeighborStats {
   std::size_t levels = 0;
   std::size_t builds = 0;
   std::size_t wall_builds = 0; ///< wall-only rebuilds
+  std::size_t updates = 0;     ///< updates for particles that came or went, without a search of all
+};
+
+/// The levels of radii of the last full build: level L holds r in [rmin 2^L, rmin 2^{L+1}),
+/// clamped to [0, nlev). Updates place new particles on these levels, and a restore builds
+/// with them, so that a restored list is the list of the run that wrote the checkpoint.
+struct LevelBase {
+  double rmin = 0; ///< 0: not set (a build takes the smallest radius)
+  std::uint32_t nlev = 0;
 };
 
 class NeighborList {
@@ -67,8 +78,9 @@ public:
   /// i had at the previous build (kNone for a new particle); an empty span means the indices
   /// did not change. Contact history is carried over for every pair that persists.
   /// Wall candidates come from `index` (with the parts' current poses).
+  /// `base` sets the levels of radii (a restore); by default they come from the smallest radius.
   void build(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
-             std::span<const Index> new_to_old);
+             std::span<const Index> new_to_old, LevelBase base = {});
   /// Rebuilds only the wall lists (particle indices unchanged since the last build), when a
   /// machine part moved more than half the skin. A particle that moved delta since the last
   /// full build takes walls within r + skin + delta, which keeps the list valid until the
@@ -78,6 +90,19 @@ public:
     build(ps, walls, WallIndex{}, new_to_old);
   }
   void rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index);
+  /// Brings the lists up to date after particles were removed or appended, without searching
+  /// every particle (breakage, feeders, sinks; issue 11). `kept[k]` is the list index at the
+  /// last build or update of the store's particle k, ascending; the particles from kept.size()
+  /// on are new and searched for alone, against the grid of the last build (reference
+  /// positions) and the particles inserted since. Their reference position is their position
+  /// now, which keeps the Verlet rule exact: every particle stays within half the skin of its
+  /// reference until the displacement check orders a build. The result is the list that a
+  /// build at the reference positions with the same level base gives (pairs, owners, order),
+  /// which is what a restore rebuilds. New particles start without history (as in a build).
+  void update(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+              std::span<const Index> kept);
+  /// The levels of the last full build.
+  [[nodiscard]] LevelBase level_base() const { return {grid_.rmin, static_cast<std::uint32_t>(grid_.nlev)}; }
   /// The wall lists as (counts per particle, element indices), for checkpoints.
   void export_wall_list(std::vector<Index>& counts, std::vector<Index>& elements) const;
 
@@ -88,10 +113,11 @@ public:
   /// the history from `pairs` / `walls` and the build counter to `builds` (restart).
   /// `wall_counts`/`wall_elements` (from export_wall_list) replace the rebuilt wall lists
   /// when given, since wall-only rebuilds may have changed them since the last full build.
+  /// `base` gives the levels of the original build (level_base()).
   void restore(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                std::size_t builds, const std::vector<PairHistory>& pair_hist,
                const std::vector<WallHistory>& wall_hist, const std::vector<Index>& wall_counts = {},
-               const std::vector<Index>& wall_elements = {});
+               const std::vector<Index>& wall_elements = {}, LevelBase base = {});
 
   /// The rebuild rule (Verlet): a list stays valid while nothing moved more than half the
   /// skin since its build. `displacement` is the largest displacement of a particle (or of a
@@ -141,13 +167,38 @@ public:
   /// Bytes held by all arrays (capacity).
   [[nodiscard]] std::size_t bytes() const;
 
+  /// The grid of the last build: one hashed cell grid per level of radii, all in one bucket
+  /// table, cells counted from the lowest particle corner. Kept after the build for updates.
+  struct GridLevel {
+    double cell = 0;        ///< cell edge: 2 rmax + skin
+    double rmax = 0;        ///< largest radius on the level
+    std::uint64_t mask = 0; ///< buckets on the level - 1 (a power of 2)
+    std::size_t offset = 0; ///< first bucket of the level in the shared bucket table
+    std::size_t count = 0;  ///< particles on the level
+  };
+  struct Grid {
+    static constexpr int kMaxLevels = 24;
+    std::array<GridLevel, kMaxLevels> lev{};
+    int nlev = 1;
+    double rmin = 0; ///< level base
+    Vec3 lo;
+    std::size_t nbuckets = 0;
+  };
+
 private:
   void keep_active_history();
+  /// The level of radius r on the grid's levels.
+  [[nodiscard]] Index level_of_radius(double r) const;
+  /// Appends to `out` the (owner, partner) pairs of new particle i with the grid's particles
+  /// and with the particles inserted before it.
+  void new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
+                          std::vector<std::uint64_t>& buckets) const;
   /// Appends particle i's wall contacts that hold history to the old_w* arrays.
   void keep_wall_entries(std::size_t i, bool epsd);
   /// The pair and wall candidates of every particle (CSR begin_/partner_, wbegin_/welem_/wid_)
   /// from a multi-level hashed grid, searched in fixed blocks of particles.
-  void find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index);
+  void find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                  LevelBase base = {});
   /// Appends the wall candidates of particle i (reach r + skin + extra) to out.
   void find_walls(Vec3 x, double r, double extra, std::span<const WallElement> walls, const WallIndex& index,
                   std::vector<Index>& scratch, std::vector<Index>& out) const;
@@ -177,8 +228,10 @@ private:
   std::vector<Index> chunk_slot_begin_, gather_begin_, gather_slot_;
   std::vector<Vec3> cross_f_, cross_t_;
   std::vector<double> cross_e_, cross_r_;
-  // scratch reused between builds
-  std::vector<Index> level_of_, cell_start_, cell_items_;
+  // the grid of the last build, kept for updates (indices renumbered when particles go;
+  // kNone for a particle that went), and the particles inserted since, with their levels
+  Grid grid_;
+  std::vector<Index> level_of_, cell_start_, cell_items_, inserted_;
 };
 
 } // namespace rubble

@@ -44,6 +44,7 @@ RUBBLE_HD double absorbed(const ContactForces& cf, const ContactGeometry& g, dou
 /// the loop's other run-time switches).
 struct LoopFlags {
   bool audit, wear;
+  bool pairs = true, walls = true; ///< which contacts to evaluate (both, but for the phase timing)
 };
 
 // What the loop reads and writes, in small views by role; the pieces below take them by value.
@@ -321,8 +322,9 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
     double* audit = &audit_sum;
     for (Index i = first; i < end; ++i) {
       Collected acc;
-      pair_contacts<Law, Energy>(bodies, pairs, cross, out, table, step, young, flags, audit, i, first, end, slot, acc);
-      wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
+      if (flags.pairs)
+        pair_contacts<Law, Energy>(bodies, pairs, cross, out, table, step, young, flags, audit, i, first, end, slot, acc);
+      if (flags.walls) wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
       out.f[i] += acc.f;
       out.t[i] += acc.t;
       if constexpr (Energy) out.strain[i] += acc.strain;
@@ -357,7 +359,7 @@ YoungFragments Simulation::young_fragments() const {
   return y;
 }
 
-void Simulation::compute_forces(bool advance) {
+void Simulation::compute_forces(bool advance, ForceParts which) {
   ForceContext c;
   c.n = ps_.size();
   c.chunk_size = nl_.chunk_size();
@@ -390,7 +392,7 @@ void Simulation::compute_forces(bool advance) {
   c.step.dt = cfg_.dt;
   c.step.advance = advance;
   c.young = young_fragments();
-  c.flags = {audit_on_, wear_on_};
+  c.flags = {audit_on_, wear_on_, which != ForceParts::Walls, which != ForceParts::Pairs};
   static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumContactLaws>{});
   kLoops[static_cast<std::size_t>(cfg_.rolling)][energy ? 1 : 0](c);
 }

@@ -1,6 +1,7 @@
 #include "rubble/sim/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -114,7 +115,7 @@ WallElementId Simulation::add_plane(Vec3 point, Vec3 normal, const std::string& 
   walls_.push_back(w);
   rest_.push_back(w);
   wall_index_dirty_ = true;
-  structure_changed_ = true;
+  structure_changed_ = walls_changed_ = true;
   return w.id;
 }
 
@@ -138,7 +139,7 @@ WallElementId Simulation::add_triangle(Vec3 a, Vec3 b, Vec3 c, const std::string
   rest_.push_back(w);
   wall_index_dirty_ = true;
   if (wear_on_) wear_.resize(walls_.size());
-  structure_changed_ = true;
+  structure_changed_ = walls_changed_ = true;
   return w.id;
 }
 
@@ -224,7 +225,7 @@ void Simulation::enable_strain_energy(std::vector<double> shear_fraction) {
   if (shear_fraction.size() != mats_.size())
     throw InputError(fmt::format("strain energy: {} shear fractions for {} materials", shear_fraction.size(), mats_.size()));
   shear_fraction_ = std::move(shear_fraction);
-  structure_changed_ = true;
+  structure_changed_ = walls_changed_ = true; // the list's configuration changes: a build
 }
 
 void Simulation::set_fragment_damping(std::size_t family_field, std::size_t birth_field, double time,
@@ -259,7 +260,13 @@ void Simulation::setup() {
   // the initial evaluation is not a step: it reads the contact springs but neither grows nor
   // writes them, so after n steps a spring holds n dt of tangential motion (LAMMPS's setup
   // does the same: no history update)
-  compute_forces(false);
+  evaluate_forces();
+  finish_parts_step(false);
+  ready_ = true;
+}
+
+void Simulation::evaluate_forces(ForceParts which) {
+  compute_forces(false, which);
   const CrossGather gather(nl_, !shear_fraction_.empty(), rolling_is_implicit(cfg_.rolling));
   Vec3* f = ps_.f();
   Vec3* t = ps_.t();
@@ -270,8 +277,19 @@ void Simulation::setup() {
     double tr = 0;
     gather(i, f[i], t[i], se, tr);
   }
-  finish_parts_step(false);
-  ready_ = true;
+}
+
+std::pair<double, double> Simulation::time_force_parts(int reps) {
+  if (!ready_) setup();
+  using Clock = std::chrono::steady_clock;
+  auto timed = [&](ForceParts which) {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < reps; ++k) compute_forces(false, which);
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  const double pairs = timed(ForceParts::Pairs), walls = timed(ForceParts::Walls);
+  evaluate_forces(); // the forces of the current state again
+  return {pairs, walls};
 }
 
 void Simulation::apply_permutation(std::span<const Index> perm) {
@@ -326,10 +344,47 @@ void Simulation::rebuild_lists() {
   mark_parts_built();
   to_last_build_.clear();
   structure_changed_ = false;
+  walls_changed_ = false;
+}
+
+void Simulation::refresh_lists() {
+  // Particles came or went since the lists were built (breakage, feeders, sinks). Unless the
+  // walls or the contact model changed too, the lists are updated for them alone: the new
+  // particles are searched for against the last build's grid, the removed ones dropped
+  // (NeighborList::update). A build follows when the displacement check asks for one.
+  const std::size_t nb = nl_.num_particles();
+  bool incremental = cfg_.list_updates && !walls_changed_ && nb > 0 && nb <= ps_.size();
+  for (std::size_t k = 0; incremental && k < to_last_build_.size(); ++k)
+    incremental = to_last_build_[k] == (k < nb ? static_cast<Index>(k) : NeighborList::kNone);
+  if (!incremental) {
+    rebuild_lists();
+    return;
+  }
+  std::vector<Index> kept;
+  kept.reserve(nb);
+  for (std::size_t i = 0; i < nb; ++i)
+    if (!ps_.removed(static_cast<Index>(i))) kept.push_back(static_cast<Index>(i));
+  ps_.compact(); // keeps the order: survivors, then the new particles that stay
+  rebuild_pair_table(); // new particles may bring new material pairs
+  ensure_wall_index();
+  nl_.update(ps_, walls_, wall_index_, kept);
+  to_last_build_.clear();
+  structure_changed_ = false;
 }
 
 void Simulation::step() {
   if (!ready_) setup();
+  // phase timing (benchmarks): `lap(slot)` adds the time since the last lap to slot
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point last = timing_ ? Clock::now() : Clock::time_point{};
+  auto lap = [&](double& slot) {
+    if (!timing_) return;
+    const Clock::time_point now = Clock::now();
+    slot += std::chrono::duration<double>(now - last).count();
+    last = now;
+  };
+  if (structure_changed_) refresh_lists(); // particles added or removed between steps
+  lap(times_.lists);
   const std::size_t n = ps_.size();
   const double dt = cfg_.dt, hdt = 0.5 * dt;
   const Vec3 g = cfg_.gravity;
@@ -356,18 +411,22 @@ void Simulation::step() {
     x[i] += dt * v[i];
     if (have_ref) disp2 = std::max(disp2, norm2(x[i] - x0[i]));
   }
+  lap(times_.drift);
   // 2. machine parts to their pose at the end of the step (hinges drift like particles)
   hinge_drift();
   move_parts(static_cast<double>(steps_ + 1) * dt);
+  lap(times_.parts);
   // 3. neighbour lists when a particle moved more than half the skin, or particles came/went;
   //    wall lists alone when a machine part moved more than half the skin
-  if (structure_changed_ || !have_ref || nl_.moved2_beyond_skin(disp2)) rebuild_lists();
+  if (!have_ref || nl_.moved2_beyond_skin(disp2)) rebuild_lists();
   else if (any_moving_ && nl_.moved_beyond_skin(part_displacement())) {
     nl_.rebuild_walls(ps_, walls_, wall_index_);
     mark_parts_built();
   }
+  lap(times_.lists);
   // 4. contact forces
   compute_forces();
+  lap(times_.forces);
   // 5. cross-chunk sums in slot order, then the second half kick
   const std::size_t nn = ps_.size();
   Vec3* fw = ps_.f();
@@ -405,6 +464,7 @@ void Simulation::step() {
     }
     if (audit_roll) rloss[c] = loss;
   }
+  lap(times_.gather);
   // 6. part forces, hinge kick, drive power, wear; the contacts' absorbed energy
   finish_parts_step(true);
   if (audit_on_)
@@ -413,16 +473,19 @@ void Simulation::step() {
     for (double a : roll_loss_chunk_) contact_work_ += a;
   ++steps_;
   time_ = static_cast<double>(steps_) * dt; // no drift from summing dt
+  lap(times_.finish);
   if (hook_) {
     hook_->after_step(*this);
     // particles the hook added or removed get their lists now, at a fixed point of the step,
     // so a checkpoint written between steps never holds pending changes
-    if (structure_changed_) rebuild_lists();
+    if (structure_changed_) refresh_lists();
     if (replacing_) {
       replaced_work_ += energy_before_replacement_ - mechanical_energy();
       replacing_ = false;
     }
+    lap(times_.hook);
   }
+  if (timing_) times_.steps++;
 
 }
 
@@ -468,6 +531,19 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
   if constexpr (reading)
     if (x0.size() != ps_.size()) ar.fail("list reference positions do not match the particles");
   ar(builds);
+  // the levels of radii of the last build: particles inserted since are on them (update())
+  LevelBase base;
+  std::uint64_t nlev = 0;
+  if constexpr (!reading) {
+    base = nl_.level_base();
+    nlev = base.nlev;
+  }
+  ar(base.rmin);
+  ar(nlev);
+  if constexpr (reading) {
+    if (nlev > NeighborList::Grid::kMaxLevels || !(base.rmin >= 0)) ar.fail("implausible list levels");
+    base.nlev = static_cast<std::uint32_t>(nlev);
+  }
   static_assert(kNoPadding<PairHistory, ParticleId, ParticleId, Vec3, Vec3>); // raw structs: no padding
   static_assert(kNoPadding<WallHistory, ParticleId, WallElementId, Vec3, Vec3>);
   ar.vec(ph);
@@ -510,13 +586,13 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
     // here, the wall lists come from the checkpoint
     ensure_wall_index();
     try {
-      nl_.restore(ps_, walls_, wall_index_, builds, ph, wh, wall_counts, wall_elems);
+      nl_.restore(ps_, walls_, wall_index_, builds, ph, wh, wall_counts, wall_elems, base);
     } catch (const std::runtime_error& e) {
       ar.fail(e.what());
     }
     std::copy(now.begin(), now.end(), ps_.x());
     to_last_build_.clear();
-    structure_changed_ = false;
+    structure_changed_ = walls_changed_ = false;
     ready_ = true;
   }
 }

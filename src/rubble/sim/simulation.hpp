@@ -47,6 +47,7 @@ struct SimConfig {
   bool force_dt = false;             ///< accept dt above 40 % of the Rayleigh time
   double max_rayleigh_fraction = kMaxRayleighFraction;
   int sort_every = 10;               ///< spatial sort every N-th list build; 0 = never
+  bool list_updates = true;          ///< particles that come or go update the lists; false: a full build
   std::size_t chunk_size = 2048;     ///< fixed force chunk (independent of thread count)
 };
 
@@ -182,16 +183,43 @@ public:
   /// (rubble/io/archive.hpp); instantiated for Writer and Reader.
   template <class Archive> void serialize_state(Archive& ar);
 
+  /// Seconds spent in each phase of step(), summed over the steps since time_phases(true)
+  /// (benchmarks; off by default: eight clock readings a step).
+  struct StepTimes {
+    double drift = 0;  ///< first half kick and drift, with the displacement check
+    double parts = 0;  ///< machine parts moved (and hinges drifted)
+    double lists = 0;  ///< list builds and updates, wall-list rebuilds
+    double forces = 0; ///< the force loop: pairs and walls
+    double gather = 0; ///< cross-chunk sums and the second half kick
+    double finish = 0; ///< part forces, hinges, drive work, wear, the audit's sums
+    double hook = 0;   ///< the step hook (breakage) and the list update it causes
+    std::size_t steps = 0;
+  };
+  void time_phases(bool on) {
+    timing_ = on;
+    times_ = {};
+  }
+  [[nodiscard]] const StepTimes& step_times() const { return times_; }
+  /// The force loop's cost split into pair and wall contacts: seconds for `reps` evaluations
+  /// of each alone at the current state (springs not advanced); the forces are then those of
+  /// a full evaluation again (benchmarks).
+  std::pair<double, double> time_force_parts(int reps);
+
   /// Total bytes held by particle and neighbour arrays.
   [[nodiscard]] std::size_t bytes() const { return ps_.bytes() + nl_.bytes(); }
 
 private:
   void rebuild_pair_table();
   void rebuild_lists();
+  /// The lists after particles came or went: an update where it suffices, else a build.
+  void refresh_lists();
   void spatial_sort();
   /// The contact forces at the current positions (forces.cpp). `advance` false: evaluate only,
   /// the contacts' springs neither grow nor are written (the set-up's initial forces).
-  void compute_forces(bool advance = true);
+  enum class ForceParts { All, Pairs, Walls };
+  void compute_forces(bool advance = true, ForceParts which = ForceParts::All);
+  /// compute_forces(false, which) and the cross-chunk sums: the forces of the current state.
+  void evaluate_forces(ForceParts which = ForceParts::All);
   [[nodiscard]] YoungFragments young_fragments() const;
   [[nodiscard]] double mechanical_energy() const;
   [[nodiscard]] NeighborConfig neighbor_config() const;
@@ -237,6 +265,7 @@ private:
   std::size_t nmat_ = 0;
   std::vector<Index> to_last_build_; // current index -> index at the last list build
   bool structure_changed_ = true;
+  bool walls_changed_ = true; ///< walls or the list's configuration changed: the next refresh builds
   bool ready_ = false;
   double time_ = 0;
   std::size_t steps_ = 0;
@@ -247,6 +276,8 @@ private:
   std::vector<double> roll_mag_;       ///< per particle: cdt_edem's rolling torque magnitude this step [N m]
   std::vector<double> roll_loss_chunk_; ///< per chunk: rotational energy the implicit rolling friction took [J]
   StepHook* hook_ = nullptr;
+  bool timing_ = false;
+  StepTimes times_;
   struct FragmentDamping {
     bool on = false;
     std::size_t family = 0, birth = 0;

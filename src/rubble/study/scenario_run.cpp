@@ -48,7 +48,7 @@ void set_omp_threads(int n) {
 }
 
 constexpr char kMagic[8] = {'R', 'U', 'B', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kFormat = 4; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts; 4: the energy replacements took (timeseries, simulation)
+constexpr std::uint32_t kFormat = 5; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts; 4: the energy replacements took (timeseries, simulation); 5: the list's levels of radii (updates without a build)
 
 std::string fmt_eta(double s) {
   const auto v = static_cast<long>(std::max(0.0, s) + 0.5);
@@ -113,6 +113,7 @@ void ScenarioRun::build() {
   cfg.limit_damping = sc_.limit_damping;
   cfg.force_dt = sc_.force_dt;
   cfg.skin = sc_.skin > 0 ? sc_.skin : default_skin(rmin);
+  cfg.list_updates = sc_.list_updates;
   sim_ = std::make_unique<Simulation>(sc_.materials, cfg);
   build_machine(*sim_, sc_);
   sim_->enable_energy_audit();
@@ -371,6 +372,8 @@ std::vector<FingerprintPart> ScenarioRun::fingerprint_parts() const {
   part("contact (rolling, skin)");
   w.put(static_cast<std::uint8_t>(sc_.limit_damping));
   part("contact.limit_damping");
+  w.put(static_cast<std::uint8_t>(sc_.list_updates));
+  part("contact.list_updates");
   w.put(sc_.domain_min);
   w.put(sc_.domain_max);
   part("domain");
