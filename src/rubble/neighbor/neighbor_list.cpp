@@ -50,16 +50,24 @@ void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> w
   release(x0_); // rewritten below; freeing it first lowers the build's peak memory
 
   find_pairs(ps, walls, index, base);
+  // the search's scratch goes before the histories are carried, which is the build's peak of
+  // memory: the blocks' partner lists (copied into partner_), and the grid unless updates
+  // will want it. The grid stays if the last build's lists were updated (breakage, feeders,
+  // sinks), else it goes (16-20 bytes a particle); an update then rebuilds it
+  for (auto& v : block_partners_) release(v);
+  for (auto& v : block_walls_) release(v);
+  if (stats_.updates == updates_at_build_) {
+    release(level_of_, cell_start_, cell_items_, inserted_);
+    grid_kept_ = false;
+  }
+  updates_at_build_ = stats_.updates;
   carry_history(new_to_old, ps, walls);
-  build_cross_slots();
   // the previous lists are only needed during the carry-over; free them so that resident
   // memory holds one generation of lists, not two
   release(old_begin_, old_partner_, old_wbegin_, old_welem_);
   release(old_shear_, old_roll_, old_wshear_, old_wroll_);
   release(old_wid_);
-  for (auto& v : block_partners_) release(v);
-  for (auto& v : block_walls_) release(v);
-  // the grid (level_of_, cell_start_, cell_items_) stays for updates
+  build_cross_slots();
 
   x0_.assign(ps.x(), ps.x() + ps.size());
   ++stats_.builds;
@@ -117,8 +125,7 @@ namespace {
 std::int64_t cell_of(double v, double o, double h) { return static_cast<std::int64_t>(std::floor((v - o) / h)); }
 
 /// Refuses a particle at a non-finite position (the run became unstable).
-void check_finite(const ParticleStore& ps, std::size_t i) {
-  const Vec3* x = ps.x();
+void check_finite(const ParticleStore& ps, const Vec3* x, std::size_t i) {
   if (!(std::isfinite(x[i].x) && std::isfinite(x[i].y) && std::isfinite(x[i].z)))
     throw std::runtime_error(fmt::format("particle {} has a non-finite position ({}, {}, {}): the simulation became "
                                          "unstable (time step too large for the stiffness, or a particle pushed "
@@ -134,16 +141,16 @@ Index level_for(double r, double rmin, int nlev) {
 /// The levels of radii (the level of every particle in `level_of`), their cell edges
 /// (2 rmax + skin) and their share of the bucket table; the level base from the smallest
 /// radius, or `base` where it is set (a restore).
-Grid make_levels(const ParticleStore& ps, double skin, std::vector<Index>& level_of, LevelBase base) {
-  const std::size_t n = ps.size();
-  const Vec3* x = ps.x();
+/// The particles [0, n) at positions x.
+Grid make_levels(const ParticleStore& ps, const Vec3* x, std::size_t n, double skin, std::vector<Index>& level_of,
+                 LevelBase base) {
   const double* r = ps.radius();
   Grid g;
   double rmin = std::numeric_limits<double>::max(), rmax = 0;
   g.lo = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
   for (std::size_t i = 0; i < n; ++i) {
     if (ps.removed(static_cast<Index>(i))) continue;
-    check_finite(ps, i);
+    check_finite(ps, x, i);
     rmin = std::min(rmin, r[i]);
     rmax = std::max(rmax, r[i]);
     g.lo.x = std::min(g.lo.x, x[i].x);
@@ -156,7 +163,7 @@ Grid make_levels(const ParticleStore& ps, double skin, std::vector<Index>& level
   } else if (rmax > 0) {
     g.nlev = std::min(kMaxLevels, 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12)));
   }
-  g.rmin = rmax > 0 ? rmin : 0.0;
+  g.rmin = rmax > 0 || base.rmin > 0 ? rmin : 0.0;
   level_of.assign(n, 0);
   auto& lev = g.lev;
   for (std::size_t i = 0; i < n; ++i) {
@@ -178,10 +185,9 @@ Grid make_levels(const ParticleStore& ps, double skin, std::vector<Index>& level
 
 /// Counting sort of the particles by bucket: the particles of bucket b are
 /// cell_items[cell_start[b] .. cell_start[b + 1]).
-void sort_into_buckets(const ParticleStore& ps, const Grid& g, const std::vector<Index>& level_of,
-                       std::vector<Index>& cell_start, std::vector<Index>& cell_items) {
-  const std::size_t n = ps.size();
-  const Vec3* x = ps.x();
+void sort_into_buckets(const ParticleStore& ps, const Vec3* x, std::size_t n, const Grid& g,
+                       const std::vector<Index>& level_of, std::vector<Index>& cell_start,
+                       std::vector<Index>& cell_items) {
   std::vector<std::uint32_t> bucket(n);
   if (g.nbuckets >= 0xffffffffull) throw std::runtime_error("too many grid buckets");
   cell_start.assign(g.nbuckets + 1, 0);
@@ -250,11 +256,12 @@ void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallEleme
                               LevelBase base) {
   const std::size_t n = ps.size();
   const double skin = cfg_.skin;
-  grid_ = make_levels(ps, skin, level_of_, base);
+  grid_ = make_levels(ps, ps.x(), n, skin, level_of_, base);
   inserted_.clear();
   const Grid& g = grid_;
   stats_.levels = static_cast<std::size_t>(g.nlev);
-  sort_into_buckets(ps, g, level_of_, cell_start_, cell_items_);
+  sort_into_buckets(ps, ps.x(), n, g, level_of_, cell_start_, cell_items_);
+  grid_kept_ = true;
 
   // per-particle search, in fixed blocks
   const std::size_t nblocks = (n + kBlock - 1) / kBlock;
@@ -570,7 +577,7 @@ void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> 
       }
       nwb[k + 1] = static_cast<Index>(ww);
       x0_[k] = x0_[i];
-      level_of_[k] = level_of_[i];
+      if (grid_kept_) level_of_[k] = level_of_[i];
     }
     partner_.resize(w);
     shear_.resize(w);
@@ -581,15 +588,24 @@ void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> 
     if (epsd) wroll_.resize(ww);
     begin_.swap(nb);
     wbegin_.swap(nwb);
-    for (Index& it : cell_items_)
-      if (it != kNone) it = to_new[it];
-    std::size_t keep = 0;
-    for (const Index j : inserted_)
-      if (to_new[j] != kNone) inserted_[keep++] = to_new[j];
-    inserted_.resize(keep);
+    if (grid_kept_) {
+      for (Index& it : cell_items_)
+        if (it != kNone) it = to_new[it];
+      std::size_t keep = 0;
+      for (const Index j : inserted_)
+        if (to_new[j] != kNone) inserted_[keep++] = to_new[j];
+      inserted_.resize(keep);
+    }
   }
   x0_.resize(nk);
-  level_of_.resize(nk);
+  if (grid_kept_) {
+    level_of_.resize(nk);
+  } else { // the build let the grid go: the survivors' grid at their reference positions
+    grid_ = make_levels(ps, x0_.data(), nk, cfg_.skin, level_of_, level_base());
+    sort_into_buckets(ps, x0_.data(), nk, grid_, level_of_, cell_start_, cell_items_);
+    inserted_.clear();
+    grid_kept_ = true;
+  }
   // 2. the new particles: reference positions, levels, pairs and wall candidates
   std::vector<std::pair<Index, Index>> added;
   std::vector<std::uint64_t> buckets;

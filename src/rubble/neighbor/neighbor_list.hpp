@@ -232,6 +232,8 @@ private:
   // kNone for a particle that went), and the particles inserted since, with their levels
   Grid grid_;
   std::vector<Index> level_of_, cell_start_, cell_items_, inserted_;
+  bool grid_kept_ = false;          ///< the grid arrays hold the last build's grid
+  std::size_t updates_at_build_ = 0; ///< stats_.updates at the last build
 };
 
 } // namespace rubble
