@@ -50,6 +50,20 @@ ParticleStore random_cloud(std::size_t n, double r_min, double r_max, std::uint6
   return ps;
 }
 
+/// The six faces of the cube [0, side]^3 as planes (ids 1-6) facing inwards.
+std::vector<WallElement> cube_walls(double side) {
+  std::vector<WallElement> walls;
+  const Vec3 nrm[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (int k = 0; k < 6; ++k) {
+    WallElement w;
+    w.id = static_cast<WallElementId>(k + 1);
+    w.normal = nrm[k];
+    w.point = (k % 2 == 0) ? Vec3{0, 0, 0} : Vec3{side, side, side};
+    walls.push_back(w);
+  }
+  return walls;
+}
+
 /// Every stored pair as (owner id, partner id), plus a check that no pair is stored twice.
 std::vector<Pair> stored_pairs(const NeighborList& nl, const ParticleStore& ps) {
   std::vector<Pair> out;
@@ -70,15 +84,7 @@ TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
   ParticleStore ps = random_cloud(3000, r_min, r_max, 11, 1.5, side);
   const double skin = 0.4 * r_min;
   // walls: the six faces of the cube
-  std::vector<WallElement> walls;
-  const Vec3 nrm[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (int k = 0; k < 6; ++k) {
-    WallElement w;
-    w.id = static_cast<WallElementId>(k + 1);
-    w.normal = nrm[k];
-    w.point = (k % 2 == 0) ? Vec3{0, 0, 0} : Vec3{side, side, side};
-    walls.push_back(w);
-  }
+  const std::vector<WallElement> walls = cube_walls(side);
   NeighborList nl(NeighborConfig{skin, 256, false});
   nl.build(ps, walls, {});
   ASSERT_EQ(nl.num_particles(), ps.size());
@@ -221,15 +227,7 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
   double side = 0;
   const double r_min = 0.2e-3, r_max = 5e-3, skin = 0.1e-3;
   ParticleStore ps = random_cloud(2500, r_min, r_max, 21, 1.2, side);
-  std::vector<WallElement> walls;
-  const Vec3 nrm[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (int k = 0; k < 6; ++k) {
-    WallElement w;
-    w.id = static_cast<WallElementId>(k + 1);
-    w.normal = nrm[k];
-    w.point = (k % 2 == 0) ? Vec3{0, 0, 0} : Vec3{side, side, side};
-    walls.push_back(w);
-  }
+  const std::vector<WallElement> walls = cube_walls(side);
   NeighborList nl(NeighborConfig{skin, 256, /*rolling_history=*/true});
   nl.build(ps, walls, {});
   auto set_history = [&] {

@@ -19,17 +19,12 @@ namespace {
 
 using StateById = std::map<ParticleId, std::array<Vec3, 3>>; // x, v, w
 
-/// 144 polydisperse spheres (r = 0.6-1.0 mm) dropped at 0.5 m/s from a loose lattice into a
-/// box; friction 0.5, e = 0.3, skin 0.05 mm (a rebuild every ~10 steps), chunk_size 64.
-StateById drop(int sort_every, RollingModel rolling, std::size_t steps, std::size_t* builds) {
-  const MaterialTable t = test::one_material("rock", 5e7, 0.3, 2500.0, 0.3, 0.5, 0.1);
-  SimConfig cfg;
-  cfg.dt = 4e-6;
-  cfg.skin = 0.05e-3;
-  cfg.sort_every = sort_every;
-  cfg.chunk_size = 64;
-  cfg.rolling = rolling;
-  Simulation s(t, cfg);
+/// Side of the box of add_pile() [m].
+constexpr double kPileSide = 6 * 2.1e-3;
+
+/// 144 polydisperse spheres (r = 0.6-1.0 mm, ids 1-144) in a loose 6 x 6 x 4 lattice, moving
+/// down at 0.5 m/s with some sideways scatter, in a box of material "rock" open at the top.
+void add_pile(Simulation& s) {
   constexpr double kRmin = 0.6e-3, kRmax = 1e-3, kGap = 2.1e-3;
   constexpr int kN = 6;
   s.add_box({0, 0, 0}, {kN * kGap, kN * kGap, 1.0}, "rock", {"top"});
@@ -46,6 +41,20 @@ StateById drop(int sort_every, RollingModel rolling, std::size_t steps, std::siz
         p.velocity = {0.5 * (u[1] - 0.5), 0.5 * (u[2] - 0.5), -0.5};
         s.add_particle(p, "rock");
       }
+}
+
+/// 144 polydisperse spheres (r = 0.6-1.0 mm) dropped at 0.5 m/s from a loose lattice into a
+/// box; friction 0.5, e = 0.3, skin 0.05 mm (a rebuild every ~10 steps), chunk_size 64.
+StateById drop(int sort_every, RollingModel rolling, std::size_t steps, std::size_t* builds) {
+  const MaterialTable t = test::one_material("rock", 5e7, 0.3, 2500.0, 0.3, 0.5, 0.1);
+  SimConfig cfg;
+  cfg.dt = 4e-6;
+  cfg.skin = 0.05e-3;
+  cfg.sort_every = sort_every;
+  cfg.chunk_size = 64;
+  cfg.rolling = rolling;
+  Simulation s(t, cfg);
+  add_pile(s);
   s.setup();
   s.run(steps);
   StateById out;
@@ -222,24 +231,8 @@ StateById come_and_go(bool updates, std::size_t steps, std::size_t* builds, std:
   cfg.list_updates = updates;
   cfg.gravity = {0, 0, -100}; // packs the pile within the run: lasting contacts and springs
   Simulation s(t, cfg);
-  constexpr double kGap = 2.1e-3;
-  constexpr int kN = 6;
-  s.add_box({0, 0, 0}, {kN * kGap, kN * kGap, 1.0}, "rock", {"top"});
-  const CounterRng rng(5);
-  std::uint64_t k = 0;
-  for (int iz = 0; iz < 4; ++iz)
-    for (int iy = 0; iy < kN; ++iy)
-      for (int ix = 0; ix < kN; ++ix, ++k) {
-        double u[4];
-        rng.uniform4(k, u);
-        ParticleInit p;
-        p.radius = 0.6e-3 + 0.4e-3 * u[0];
-        p.position = {(ix + 0.5) * kGap, (iy + 0.5) * kGap, (iz + 0.5) * kGap};
-        p.velocity = {0.5 * (u[1] - 0.5), 0.5 * (u[2] - 0.5), -0.5};
-        p.id = k + 1;
-        s.add_particle(p, "rock");
-      }
-  ComeAndGo hook(kN * kGap);
+  add_pile(s);
+  ComeAndGo hook(kPileSide);
   s.set_step_hook(&hook);
   s.setup();
   s.run(steps);
