@@ -19,6 +19,13 @@ namespace {
 
 using StateById = std::map<ParticleId, std::array<Vec3, 3>>; // x, v, w
 
+StateById state_by_id(const Simulation& s) {
+  StateById out;
+  const auto& ps = s.particles();
+  for (std::size_t i = 0; i < ps.size(); ++i) out[ps.id()[i]] = {ps.x()[i], ps.v()[i], ps.w()[i]};
+  return out;
+}
+
 /// Side of the box of add_pile() [m].
 constexpr double kPileSide = 6 * 2.1e-3;
 
@@ -57,9 +64,7 @@ StateById drop(int sort_every, RollingModel rolling, std::size_t steps, std::siz
   add_pile(s);
   s.setup();
   s.run(steps);
-  StateById out;
-  const auto& ps = s.particles();
-  for (std::size_t i = 0; i < ps.size(); ++i) out[ps.id()[i]] = {ps.x()[i], ps.v()[i], ps.w()[i]};
+  const StateById out = state_by_id(s);
   *builds = s.neighbors().stats().builds;
   return out;
 }
@@ -236,9 +241,7 @@ StateById come_and_go(bool updates, std::size_t steps, std::size_t* builds, std:
   s.set_step_hook(&hook);
   s.setup();
   s.run(steps);
-  StateById out;
-  const auto& ps = s.particles();
-  for (std::size_t i = 0; i < ps.size(); ++i) out[ps.id()[i]] = {ps.x()[i], ps.v()[i], ps.w()[i]};
+  const StateById out = state_by_id(s);
   *builds = s.neighbors().stats().builds;
   *updates_done = s.neighbors().stats().updates;
   *missing = hook.missing;
