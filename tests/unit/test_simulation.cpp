@@ -26,6 +26,24 @@ StateById state_by_id(const Simulation& s) {
   return out;
 }
 
+/// The largest differences of position, velocity and spin between two runs' particles (by
+/// id), and the largest speed and spin of the first.
+struct Differences {
+  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0;
+};
+Differences differences(const StateById& a, const StateById& b) {
+  Differences d;
+  for (const auto& [id, sa] : a) {
+    const auto& sb = b.at(id);
+    d.dx = std::max(d.dx, norm(sa[0] - sb[0]));
+    d.dv = std::max(d.dv, norm(sa[1] - sb[1]));
+    d.dw = std::max(d.dw, norm(sa[2] - sb[2]));
+    d.vmax = std::max(d.vmax, norm(sa[1]));
+    d.wmax = std::max(d.wmax, norm(sa[2]));
+  }
+  return d;
+}
+
 /// Side of the box of add_pile() [m].
 constexpr double kPileSide = 6 * 2.1e-3;
 
@@ -85,15 +103,7 @@ TEST_P(HistoryAcrossSort, SortedAndUnsortedRunsAgree) {
   const StateById b = drop(0, GetParam(), 1000, &builds_b);
   ASSERT_EQ(a.size(), b.size());
   EXPECT_GE(builds_a, 50u);
-  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0;
-  for (const auto& [id, sa] : a) {
-    const auto& sb = b.at(id);
-    dx = std::max(dx, norm(sa[0] - sb[0]));
-    dv = std::max(dv, norm(sa[1] - sb[1]));
-    dw = std::max(dw, norm(sa[2] - sb[2]));
-    vmax = std::max(vmax, norm(sa[1]));
-    wmax = std::max(wmax, norm(sa[2]));
-  }
+  const auto [dx, dv, dw, vmax, wmax] = differences(a, b);
   std::printf("[measured] %zu builds: max |dx| = %.2e m, |dv|/vmax = %.2e, |dw|/wmax = %.2e\n", builds_a, dx,
               dv / vmax, dw / wmax);
   ASSERT_GT(wmax, 10.0); // friction has spun the spheres up: the history matters
@@ -269,15 +279,7 @@ TEST(ListUpdates, ParticlesThatComeAndGoKeepTheRunOfFullRebuilds) {
   EXPECT_EQ(u_full, 0u);
   ASSERT_EQ(a.size(), b.size());
   ASSERT_GE(a.size(), 144u + 285u); // 144 + 285 x (3 - 2), more where a particle was drawn twice
-  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0;
-  for (const auto& [id, sa] : a) {
-    const auto& sb = b.at(id);
-    dx = std::max(dx, norm(sa[0] - sb[0]));
-    dv = std::max(dv, norm(sa[1] - sb[1]));
-    dw = std::max(dw, norm(sa[2] - sb[2]));
-    vmax = std::max(vmax, norm(sa[1]));
-    wmax = std::max(wmax, norm(sa[2]));
-  }
+  const auto [dx, dv, dw, vmax, wmax] = differences(a, b);
   std::printf("[measured] max |dx| = %.2e m, |dv|/vmax = %.2e, |dw|/wmax = %.2e\n", dx, dv / vmax, dw / wmax);
   ASSERT_GT(wmax, 10.0);
   EXPECT_LT(dx, 1e-9 * 0.6e-3);
