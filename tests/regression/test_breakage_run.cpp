@@ -63,6 +63,9 @@ TEST(BreakageRun, MassIsConservedWithFines) {
   // replacements are batched per step: at least one step replaced, never more steps than events
   EXPECT_GE(b["steps_with_replacement"].get<double>(), 1.0);
   EXPECT_LE(b["steps_with_replacement"].get<double>(), b["breakage_events"].get<double>());
+  // each step that replaced particles updated the lists once, without a build (issue 11)
+  EXPECT_GE(s["lists"]["updates"].get<double>(), b["steps_with_replacement"].get<double>());
+  EXPECT_GE(s["lists"]["builds"].get<double>(), 1.0);
 }
 
 TEST(BreakageRun, ThreadCountDoesNotChangeTheResult) {
@@ -88,6 +91,9 @@ TEST(BreakageRun, BreakageHeavyBenchStartsBreaking) {
   EXPECT_GT(s["particles"].get<double>(), 2000.0);
   EXPECT_LE(b["steps_with_replacement"].get<double>(), b["breakage_events"].get<double>());
   EXPECT_LE(std::fabs(s["mass_balance_kg"]["error"].get<double>()), 1e-12 * s["mass_balance_kg"]["initial"].get<double>());
+  // replacements and the sink's removals update the lists, one update a replacing step
+  // (measured 2026-12-17: 23 updates for 23 replacing steps, beside 62 builds for motion)
+  EXPECT_GE(s["lists"]["updates"].get<double>(), b["steps_with_replacement"].get<double>());
 }
 
 TEST(BreakageRun, RestartIsExact) {

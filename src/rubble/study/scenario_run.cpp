@@ -873,6 +873,8 @@ void ScenarioRun::add_performance_summary(nlohmann::json& summary, double wall_s
   summary["wall_time_s"] = wall_s;
   summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
   summary["threads"] = opt_.threads;
+  const NeighborStats& ls = sim_->neighbors().stats();
+  summary["lists"] = {{"builds", ls.builds}, {"updates", ls.updates}, {"wall_builds", ls.wall_builds}};
   if (governor_.max_threads() > 1)
     summary["thread_governor"] = {{"decisions", governor_.decisions()}, {"rate_full_threads", governor_.rate_full()},
                                   {"rate_one_thread", governor_.rate_one()}, {"threads_at_end", governor_.threads()}};
