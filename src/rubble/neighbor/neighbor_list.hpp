@@ -101,6 +101,12 @@ public:
   /// which is what a restore rebuilds. New particles start without history (as in a build).
   void update(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
               std::span<const Index> kept);
+  /// The wall-rebuild and update counters (a restart; restore() sets the build counter).
+  void set_counters(std::size_t wall_builds, std::size_t updates) {
+    stats_.wall_builds = wall_builds;
+    stats_.updates = updates;
+    updates_at_build_ = updates;
+  }
   /// The levels of the last full build.
   [[nodiscard]] LevelBase level_base() const { return {grid_.rmin, static_cast<std::uint32_t>(grid_.nlev)}; }
   /// The wall lists as (counts per particle, element indices), for checkpoints.

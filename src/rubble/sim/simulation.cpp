@@ -540,6 +540,14 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
   }
   ar(base.rmin);
   ar(nlev);
+  // the other counters, so that summary.json's `lists` reads the same after a restart
+  std::uint64_t wall_builds = 0, updates = 0;
+  if constexpr (!reading) {
+    wall_builds = nl_.stats().wall_builds;
+    updates = nl_.stats().updates;
+  }
+  ar(wall_builds);
+  ar(updates);
   if constexpr (reading) {
     if (nlev > NeighborList::Grid::kMaxLevels || !(base.rmin >= 0)) ar.fail("implausible list levels");
     base.nlev = static_cast<std::uint32_t>(nlev);
@@ -587,6 +595,7 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
     ensure_wall_index();
     try {
       nl_.restore(ps_, walls_, wall_index_, builds, ph, wh, wall_counts, wall_elems, base);
+      nl_.set_counters(wall_builds, updates);
     } catch (const std::runtime_error& e) {
       ar.fail(e.what());
     }
