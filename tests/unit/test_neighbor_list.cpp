@@ -221,8 +221,8 @@ TEST(NeighborHistory, SurvivesReorderAndCompaction) {
 // same pairs, owners and order, the same wall candidates, every survivor's history kept and
 // the new particles' zero. That is what a restart rebuilds, so restarts stay exact. The new
 // particles span radii below the smallest (clamped to level 0) and above the largest of
-// the build, and arrive in two batches while the survivors have moved (less than half the
-// skin) from their reference positions.
+// the build, and arrive in two batches, between updates that only remove, while the
+// survivors have moved (less than half the skin) from their reference positions.
 TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
   double side = 0;
   const double r_min = 0.2e-3, r_max = 5e-3, skin = 0.1e-3;
@@ -245,7 +245,9 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
   std::uint64_t ctr = 0;
   ParticleId next_id = 100000;
   std::set<ParticleId> newcomers;
-  for (int batch = 0; batch < 2; ++batch) {
+  // four updates: removals alone (no grid kept yet), removals and 300 new particles (the grid
+  // rebuilt from the reference positions), removals alone again (the grid kept), and both
+  for (int batch = 0; batch < 4; ++batch) {
     // the survivors drift by up to 0.45 skin from their reference positions
     for (std::size_t i = 0; i < ps.size(); ++i) {
       double u[4];
@@ -258,7 +260,7 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
       else kept.push_back(static_cast<Index>(i));
     }
     ps.compact();
-    for (int q = 0; q < 300; ++q) {
+    for (int q = 0; q < (batch % 2 == 1 ? 300 : 0); ++q) {
       double u[4];
       rng.uniform4(ctr++, u);
       ParticleInit p;
@@ -272,7 +274,7 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
     nl.update(ps, walls, {}, kept);
   }
   EXPECT_EQ(nl.stats().builds, 1u);
-  EXPECT_EQ(nl.stats().updates, 2u);
+  EXPECT_EQ(nl.stats().updates, 4u);
 
   // the reference: a build at the reference positions with the same level base
   ParticleStore ref = ps;

@@ -139,9 +139,8 @@ Index level_for(double r, double rmin, int nlev) {
 }
 
 /// The levels of radii (the level of every particle in `level_of`), their cell edges
-/// (2 rmax + skin) and their share of the bucket table; the level base from the smallest
-/// radius, or `base` where it is set (a restore).
-/// The particles [0, n) at positions x.
+/// (2 rmax + skin) and their share of the bucket table, for the particles [0, n) at
+/// positions x; the level base from the smallest radius, or `base` where it is set.
 Grid make_levels(const ParticleStore& ps, const Vec3* x, std::size_t n, double skin, std::vector<Index>& level_of,
                  LevelBase base) {
   const double* r = ps.radius();
@@ -542,6 +541,65 @@ void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vec
   }
 }
 
+void NeighborList::insert_new(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                              std::size_t nk) {
+  const std::size_t n = ps.size();
+  const bool epsd = cfg_.rolling_history;
+  if (!grid_kept_) { // the build let the grid go: the survivors' grid at their reference positions
+    grid_ = make_levels(ps, x0_.data(), nk, cfg_.skin, level_of_, level_base());
+    sort_into_buckets(ps, x0_.data(), nk, grid_, level_of_, cell_start_, cell_items_);
+    inserted_.clear();
+    grid_kept_ = true;
+  }
+  // the new particles' reference positions, levels, pairs and wall candidates
+  std::vector<std::pair<Index, Index>> added;
+  std::vector<std::uint64_t> buckets;
+  std::vector<Index> wscratch, wnew;
+  std::vector<Index> wcount(n - nk, 0);
+  for (std::size_t i = nk; i < n; ++i) {
+    x0_.push_back(ps.x()[i]);
+    level_of_.push_back(level_of_radius(ps.radius()[i]));
+  }
+  for (std::size_t i = nk; i < n; ++i) {
+    new_particle_pairs(ps, static_cast<Index>(i), added, buckets);
+    inserted_.push_back(static_cast<Index>(i));
+    const std::size_t before = wnew.size();
+    find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, wscratch, wnew);
+    wcount[i - nk] = static_cast<Index>(wnew.size() - before);
+  }
+  // the added pairs into the lists: an owner's new partners are all new particles, so they
+  //    follow its old ones
+  std::sort(added.begin(), added.end());
+  std::vector<Index> nb(n + 1, 0);
+  for (std::size_t i = 0; i < nk; ++i) nb[i + 1] = begin_[i + 1] - begin_[i];
+  for (const auto& [o, p] : added) nb[o + 1]++;
+  for (std::size_t i = 0; i < n; ++i) nb[i + 1] += nb[i];
+  std::vector<Index> np(nb[n]);
+  std::vector<Vec3> ns(nb[n], Vec3{}), nr(epsd ? nb[n] : 0, Vec3{});
+  std::vector<Index> fill(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    fill[i] = nb[i];
+    if (i >= nk) continue;
+    for (Index q = begin_[i]; q < begin_[i + 1]; ++q, ++fill[i]) {
+      np[fill[i]] = partner_[q];
+      ns[fill[i]] = shear_[q];
+      if (epsd) nr[fill[i]] = roll_[q];
+    }
+  }
+  for (const auto& [o, p] : added) np[fill[o]++] = p;
+  begin_.swap(nb);
+  partner_.swap(np);
+  shear_.swap(ns);
+  roll_.swap(nr);
+  // walls: the new particles' rows follow the survivors'
+  wbegin_.resize(n + 1);
+  for (std::size_t i = nk; i < n; ++i) wbegin_[i + 1] = wbegin_[i] + wcount[i - nk];
+  welem_.insert(welem_.end(), wnew.begin(), wnew.end());
+  for (const Index e : wnew) wid_.push_back(walls[e].id);
+  wshear_.resize(welem_.size(), Vec3{});
+  if (epsd) wroll_.resize(welem_.size(), Vec3{});
+}
+
 void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                           std::span<const Index> kept) {
   const std::size_t old_n = num_particles(), n = ps.size(), nk = kept.size();
@@ -598,61 +656,9 @@ void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> 
     }
   }
   x0_.resize(nk);
-  if (grid_kept_) {
-    level_of_.resize(nk);
-  } else { // the build let the grid go: the survivors' grid at their reference positions
-    grid_ = make_levels(ps, x0_.data(), nk, cfg_.skin, level_of_, level_base());
-    sort_into_buckets(ps, x0_.data(), nk, grid_, level_of_, cell_start_, cell_items_);
-    inserted_.clear();
-    grid_kept_ = true;
-  }
-  // 2. the new particles: reference positions, levels, pairs and wall candidates
-  std::vector<std::pair<Index, Index>> added;
-  std::vector<std::uint64_t> buckets;
-  std::vector<Index> wscratch, wnew;
-  std::vector<Index> wcount(n - nk, 0);
-  for (std::size_t i = nk; i < n; ++i) {
-    x0_.push_back(ps.x()[i]);
-    level_of_.push_back(level_of_radius(ps.radius()[i]));
-  }
-  for (std::size_t i = nk; i < n; ++i) {
-    new_particle_pairs(ps, static_cast<Index>(i), added, buckets);
-    inserted_.push_back(static_cast<Index>(i));
-    const std::size_t before = wnew.size();
-    find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, wscratch, wnew);
-    wcount[i - nk] = static_cast<Index>(wnew.size() - before);
-  }
-  // 3. the added pairs into the lists: an owner's new partners are all new particles, so they
-  //    follow its old ones
-  std::sort(added.begin(), added.end());
-  std::vector<Index> nb(n + 1, 0);
-  for (std::size_t i = 0; i < nk; ++i) nb[i + 1] = begin_[i + 1] - begin_[i];
-  for (const auto& [o, p] : added) nb[o + 1]++;
-  for (std::size_t i = 0; i < n; ++i) nb[i + 1] += nb[i];
-  std::vector<Index> np(nb[n]);
-  std::vector<Vec3> ns(nb[n], Vec3{}), nr(epsd ? nb[n] : 0, Vec3{});
-  std::vector<Index> fill(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    fill[i] = nb[i];
-    if (i >= nk) continue;
-    for (Index q = begin_[i]; q < begin_[i + 1]; ++q, ++fill[i]) {
-      np[fill[i]] = partner_[q];
-      ns[fill[i]] = shear_[q];
-      if (epsd) nr[fill[i]] = roll_[q];
-    }
-  }
-  for (const auto& [o, p] : added) np[fill[o]++] = p;
-  begin_.swap(nb);
-  partner_.swap(np);
-  shear_.swap(ns);
-  roll_.swap(nr);
-  // walls: the new particles' rows follow the survivors'
-  wbegin_.resize(n + 1);
-  for (std::size_t i = nk; i < n; ++i) wbegin_[i + 1] = wbegin_[i] + wcount[i - nk];
-  welem_.insert(welem_.end(), wnew.begin(), wnew.end());
-  for (const Index e : wnew) wid_.push_back(walls[e].id);
-  wshear_.resize(welem_.size(), Vec3{});
-  if (epsd) wroll_.resize(welem_.size(), Vec3{});
+  if (grid_kept_) level_of_.resize(nk);
+  // 2. the new particles, if any (sinks only remove: the lists are complete already)
+  if (n > nk) insert_new(ps, walls, index, nk);
   build_cross_slots();
   ++stats_.updates;
   stats_.pairs = partner_.size();

@@ -199,6 +199,10 @@ private:
   /// and with the particles inserted before it.
   void new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
                           std::vector<std::uint64_t>& buckets) const;
+  /// update()'s second half: the store's particles from nk on are new; their pairs and wall
+  /// candidates go into the lists (the grid rebuilt first if the last build let it go).
+  void insert_new(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                  std::size_t nk);
   /// Appends particle i's wall contacts that hold history to the old_w* arrays.
   void keep_wall_entries(std::size_t i, bool epsd);
   /// The pair and wall candidates of every particle (CSR begin_/partner_, wbegin_/welem_/wid_)
