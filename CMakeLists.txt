@@ -20,6 +20,14 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+# Floating point: a * b + c is never fused into one FMA. Results then do not depend on the
+# instruction set (nor on which contacts share a SIMD register in the force loop), and stay
+# bitwise the same on any machine and any number of threads.
+add_compile_options(-ffp-contract=off)
+option(RUBBLE_NATIVE "Compile for the build machine's instruction set (-march=native): the force loop's SIMD tiles then use its widest vectors; OFF for a binary that runs on any x86-64" ON)
+if(RUBBLE_NATIVE)
+  add_compile_options(-march=native)
+endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 

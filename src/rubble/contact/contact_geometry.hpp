@@ -48,14 +48,12 @@ RUBBLE_HD bool spheres_overlap(Vec3 xi, Vec3 xj, double ri, double rj) {
 
 }
 
-/// Builds the geometry of a sphere-sphere contact. Returns false if not touching.
-RUBBLE_HD bool sphere_sphere_geometry(Vec3 xi, Vec3 xj, Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj,
-                                      double ri, double rj, double mi, double mj,
-                                      ContactGeometry& g) {
-  const Vec3 d = xj - xi;
-  const double dist2 = norm2(d);
+/// The geometry of two spheres known to touch (spheres_overlap), from d = x_j - x_i and its
+/// squared length: sphere_sphere_geometry without its test, so that a loop over contacts
+/// already tested has no branch here (the force loop's SIMD tiles, sim/forces.cpp).
+RUBBLE_HD void touching_sphere_geometry(Vec3 d, double dist2, Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj, double ri, double rj,
+                                        double mi, double mj, ContactGeometry& g) {
   const double rs = ri + rj;
-  if (dist2 >= rs * rs) return false;
   const double dist = std::sqrt(dist2);
   const double inv = 1.0 / dist;
   g.n = inv * d;
@@ -74,6 +72,17 @@ RUBBLE_HD bool sphere_sphere_geometry(Vec3 xi, Vec3 xj, Vec3 vi, Vec3 vj, Vec3 w
   g.w_rel = wi - wj;
   g.w_i = wi;
   g.w_j = wj;
+}
+
+/// Builds the geometry of a sphere-sphere contact. Returns false if not touching.
+RUBBLE_HD bool sphere_sphere_geometry(Vec3 xi, Vec3 xj, Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj,
+                                      double ri, double rj, double mi, double mj,
+                                      ContactGeometry& g) {
+  const Vec3 d = xj - xi;
+  const double dist2 = norm2(d);
+  const double rs = ri + rj;
+  if (dist2 >= rs * rs) return false;
+  touching_sphere_geometry(d, dist2, vi, vj, wi, wj, ri, rj, mi, mj, g);
   return true;
 }
 

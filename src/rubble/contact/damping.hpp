@@ -36,7 +36,10 @@ struct CriticalDamping {
   RUBBLE_HD static DampingPart eval(const PairParams&, const ContactGeometry& g, const NormalPart& n,
                                     const LawStep& step) {
     const double eta_crit = 2.0 * std::sqrt(n.sn * g.m_eff);
-    return {step.dt > 0 ? std::fmin(eta_crit, 0.5 * g.m_eff / step.dt) : eta_crit, 0.0};
+    // the cap as a compare and select rather than std::fmin, which GCC does not vectorize; the
+    // same value (a NaN eta_crit gives the cap, as fmin does)
+    const double cap = 0.5 * g.m_eff / step.dt;
+    return {step.dt > 0 ? (eta_crit < cap ? eta_crit : cap) : eta_crit, 0.0};
   }
 };
 

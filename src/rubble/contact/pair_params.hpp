@@ -3,6 +3,7 @@
 /// Parameters of one material pair, precomputed once from the material table so the
 /// inner loop does no lookups or divisions it can avoid.
 #include <cmath>
+#include <cstdint>
 
 #include "rubble/core/hd.hpp"
 
@@ -26,7 +27,9 @@ struct PairParams {
   /// The normal force may not turn attractive: the dashpot's pull at the end of a collision is
   /// cut at zero (LAMMPS `limit_damping`, LIGGGHTS `limitForce`). Off by default: with it a
   /// normal impact's restitution is no longer exactly e.
-  bool limit_damping = false;
+  /// 0 or 1; an integer of 64 bits, as wide as the doubles, so that the force loop's SIMD tiles
+  /// gather it with them (a byte-wide flag stopped GCC from vectorizing the law).
+  std::int64_t limit_damping = 0;
 };
 
 /// Compliance of a material in the Hertz contact, (1 - nu^2)/E [1/Pa].

@@ -129,75 +129,235 @@ RUBBLE_HD ContactForces sibling_law(const PairParams& pp, const ContactGeometry&
   return SiblingLaw::eval(pp, g, step, LawHistory{});
 }
 
-/// Particle i's contacts with the particles of its list; [first, end) is its chunk.
-template <class Law, bool Energy>
-[[gnu::always_inline]] inline void pair_contacts(const Bodies bodies, const PairList pairs, const CrossSlots cross, const Results out,
-                                                 const PairTable table, const LawStep step, const YoungFragments young,
-                                                 const LoopFlags flags, double* audit, Index i, Index first, Index end,
-                                                 Index& slot, Collected& acc) {
+/// The touching pairs of a few particles, gathered so that the law runs over them in SIMD
+/// lanes (PairTile below). The law is latency-bound on one contact: its chain of square roots
+/// and divisions is about 100 cycles, and the out-of-order window overlaps little more than one
+/// contact (docs/benchmarks.md, "Contact loop"). A tile evaluates kTile contacts side by side,
+/// each with exactly the scalar arithmetic (no reassociation, no contraction: -ffp-contract=off),
+/// and its results are then applied in list order, so forces, histories and sums are bitwise
+/// those of the one-contact-at-a-time loop.
+constexpr int kTile = 32;
+
+struct alignas(64) PairTile {
+  // inputs: the pair and its list entry
+  // (one entry more: the first pass writes every listed pair before it knows whether it stays)
+  Index ii[kTile + 1], jj[kTile + 1];
+  ListOffset kk[kTile + 1];
+  // outputs of the law, one lane each (structure of arrays, so the lanes are vectors)
+  double fx[kTile], fy[kTile], fz[kTile];    ///< force on i
+  double tix[kTile], tiy[kTile], tiz[kTile]; ///< torque on i
+  double tjx[kTile], tjy[kTile], tjz[kTile]; ///< torque on j
+  double sx[kTile], sy[kTile], sz[kTile];    ///< the tangential spring after the step
+  double mx[kTile], my[kTile], mz[kTile];    ///< the rolling spring after the step (models with history)
+  double roll_i[kTile], roll_j[kTile];       ///< implicit rolling magnitudes
+  double e_i[kTile], e_j[kTile];             ///< strain-energy shares
+  double audit[kTile];                       ///< energy absorbed in the step
+  // how the results are applied: the cross slot of a pair whose partner lies in another chunk
+  ListOffset slot[kTile + 1];
+  static constexpr ListOffset kInChunk = ~ListOffset{0};
+  int n = 0;
+  // the particles whose pairs are in the tile, in order: where each one's entries end, and
+  // whether its list ends in this tile (else it goes on in the next)
+  Index pi[kTile];
+  int pend[kTile];
+  bool pdone[kTile];
+  int np = 0;
+};
+
+RUBBLE_HD Vec3 load(const Vec3* a, std::size_t k) { return Vec3{a[k].x, a[k].y, a[k].z}; }
+RUBBLE_HD Vec3 choose(bool c, Vec3 a, Vec3 b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
+/// a if c, else b, field by field (a select in each lane)
+RUBBLE_HD ContactForces choose(bool c, const ContactForces& a, const ContactForces& b) {
+  ContactForces r;
+  r.force_i = choose(c, a.force_i, b.force_i);
+  r.torque_i = choose(c, a.torque_i, b.torque_i);
+  r.torque_j = choose(c, a.torque_j, b.torque_j);
+  r.normal_force = c ? a.normal_force : b.normal_force;
+  r.energy_n = c ? a.energy_n : b.energy_n;
+  r.energy_t = c ? a.energy_t : b.energy_t;
+  r.energy_approach = c ? a.energy_approach : b.energy_approach;
+  r.dissipation = c ? a.dissipation : b.dissipation;
+  r.roll_i = c ? a.roll_i : b.roll_i;
+  r.roll_j = c ? a.roll_j : b.roll_j;
+  return r;
+}
+
+/// The law on lanes [0, n) of a tile: one contact a lane, written so that GCC vectorizes the
+/// loop (component loads and stores, no aggregate copies, `advance` a constant). A young
+/// sibling pair's lane takes the sibling law, as in the one-contact loop.
+template <class Law, bool Energy, bool Advance, bool Young>
+[[gnu::noinline]] void eval_tile(const Bodies bodies, const PairList pairs, const PairTable table, LawStep step,
+                                 const YoungFragments young, PairTile& __restrict t) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
-  const PairParams* row = table.row(bodies.mat[i]);
-  const Vec3 xi = bodies.x[i];
-  const double ri = bodies.r[i];
-  for (Index k = pairs.begin[i]; k < pairs.begin[i + 1]; ++k) {
-    const Index j = pairs.partner[k];
-    const bool cross_chunk = j < first || j >= end;
+  step.advance = Advance;
+  const int n = t.n;
+#pragma GCC ivdep
+  for (int l = 0; l < n; ++l) {
+    const Index i = t.ii[l], j = t.jj[l];
+    const ListOffset k = t.kk[l];
+    const Vec3 xi = load(bodies.x, i), xj = load(bodies.x, j);
+    const Vec3 d = xj - xi;
     ContactGeometry g;
-    // the overlap test first, on positions and radii alone: velocities, mass and material of
-    // j are loaded only for a contact (about half of the listed pairs)
-    if (!spheres_overlap(xi, bodies.x[j], ri, bodies.r[j]) ||
-        !sphere_sphere_geometry(xi, bodies.x[j], bodies.v[i], bodies.v[j], bodies.w[i], bodies.w[j], ri, bodies.r[j], bodies.m[i], bodies.m[j], g)) {
-      // contact ended (or never began): its history restarts from zero. Written only when
-      // non-zero so that the lines of idle pairs stay clean in cache.
-      if (step.advance) {
-        if (!(pairs.shear[k] == Vec3{})) pairs.shear[k] = Vec3{};
-        if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
+    touching_sphere_geometry(d, norm2(d), load(bodies.v, i), load(bodies.v, j), load(bodies.w, i), load(bodies.w, j),
+                             bodies.r[i], bodies.r[j], bodies.m[i], bodies.m[j], g);
+    const PairParams& pp = table.row(bodies.mat[i])[bodies.mat[j]];
+    Vec3 shear = load(pairs.shear, k);
+    Vec3 roll = kRollHistory ? load(pairs.roll, k) : Vec3{};
+    ContactForces cfo = Law::eval(pp, g, step, LawHistory{&shear, kRollHistory ? &roll : nullptr});
+    if constexpr (Young) {
+      // YoungFragments::siblings and age without short cuts, so that the lanes need no branch
+      const double age = young.age(i, j);
+      const bool sibling = (young.family[i] != 0) & (young.family[i] == young.family[j]) & (age < young.time);
+      // both laws and the scaled contact, then a choice of lanes: a branch around a law would
+      // keep GCC from vectorizing the loop
+      const ContactForces sib = sibling_law(pp, g, step, young.spring_scale(age), young.spring_rate());
+      ContactForces scaled = cfo;
+      scale_contact(scaled, young.factor(age), young.factor_rate());
+      cfo = choose(sibling, sib, choose(young.global_on & young.young(age), scaled, cfo));
+      if (Advance) {
+        shear = sibling ? Vec3{} : shear;
+        roll = sibling ? Vec3{} : roll;
       }
-      if (cross_chunk) {
-        cross.force[slot] = cross.torque[slot] = Vec3{};
-        if constexpr (Energy) cross.energy[slot] = 0;
-        if constexpr (kImplicitRoll) cross.roll[slot] = 0;
-        ++slot;
-      }
-      continue;
     }
-    const PairParams& pp = row[bodies.mat[j]];
-    ContactForces cfo;
-    double age = 0;
-    if (young.on && young.siblings(i, j, age)) {
-      if (step.advance) {
-        pairs.shear[k] = Vec3{};
-        if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
-      }
-      cfo = sibling_law(pp, g, step, young.spring_scale(age), young.spring_rate());
-    } else {
-      cfo = Law::eval(pp, g, step, LawHistory{pairs.shear + k, kRollHistory ? pairs.roll + k : nullptr});
-      if (young.global_on && young.young(age = young.age(i, j))) scale_contact(cfo, young.factor(age), young.factor_rate());
-    }
-    if (flags.audit) *audit += absorbed(cfo, g, step.dt);
-    acc.f += cfo.force_i;
-    acc.t += cfo.torque_i;
-    if constexpr (kImplicitRoll) acc.roll += cfo.roll_i;
-    double ej = 0;
+    // the energy audit's share, computed whether it is on or not (a branch would stop the
+    // vectorizer; it costs a few operations a lane)
+    t.audit[l] = absorbed(cfo, g, step.dt);
+    t.fx[l] = cfo.force_i.x, t.fy[l] = cfo.force_i.y, t.fz[l] = cfo.force_i.z;
+    t.tix[l] = cfo.torque_i.x, t.tiy[l] = cfo.torque_i.y, t.tiz[l] = cfo.torque_i.z;
+    t.tjx[l] = cfo.torque_j.x, t.tjy[l] = cfo.torque_j.y, t.tjz[l] = cfo.torque_j.z;
+    t.sx[l] = shear.x, t.sy[l] = shear.y, t.sz[l] = shear.z;
+    if constexpr (kRollHistory) t.mx[l] = roll.x, t.my[l] = roll.y, t.mz[l] = roll.z;
+    if constexpr (kImplicitRoll) t.roll_i[l] = cfo.roll_i, t.roll_j[l] = cfo.roll_j;
     if constexpr (Energy) {
       const double en = cfo.energy_n + cfo.energy_approach;
-      acc.strain += pp.share_n_i * en + pp.share_t_i * cfo.energy_t;
-      ej = pp.share_n_j * en + pp.share_t_j * cfo.energy_t;
-    }
-    if (cross_chunk) {
-      cross.force[slot] = -cfo.force_i;
-      cross.torque[slot] = cfo.torque_j;
-      if constexpr (Energy) cross.energy[slot] = ej;
-      if constexpr (kImplicitRoll) cross.roll[slot] = cfo.roll_j;
-      ++slot;
-    } else {
-      out.f[j] -= cfo.force_i;
-      out.t[j] += cfo.torque_j;
-      if constexpr (Energy) out.strain[j] += ej;
-      if constexpr (kImplicitRoll) out.roll_mag[j] += cfo.roll_j;
+      t.e_i[l] = pp.share_n_i * en + pp.share_t_i * cfo.energy_t;
+      t.e_j[l] = pp.share_n_j * en + pp.share_t_j * cfo.energy_t;
     }
   }
+}
+
+/// Adds lane l's results to i's sums and to j (or j's cross slot), as the one-contact loop
+/// did at the contact, and writes the springs back.
+template <class Law, bool Energy>
+[[gnu::always_inline]] inline void apply_lane(const PairTile& t, int l, const PairList pairs, const CrossSlots cross,
+                                              const Results out, const LawStep step, const bool audit_on, double* audit,
+                                              Collected& acc) {
+  constexpr bool kImplicitRoll = Law::rolling::implicit;
+  constexpr bool kRollHistory = Law::rolling::has_history;
+  const Vec3 f{t.fx[l], t.fy[l], t.fz[l]}, tj{t.tjx[l], t.tjy[l], t.tjz[l]};
+  if (step.advance) {
+    pairs.shear[t.kk[l]] = Vec3{t.sx[l], t.sy[l], t.sz[l]};
+    if constexpr (kRollHistory) pairs.roll[t.kk[l]] = Vec3{t.mx[l], t.my[l], t.mz[l]};
+  }
+  if (audit_on) *audit += t.audit[l];
+  acc.f += f;
+  acc.t += Vec3{t.tix[l], t.tiy[l], t.tiz[l]};
+  if constexpr (kImplicitRoll) acc.roll += t.roll_i[l];
+  if constexpr (Energy) acc.strain += t.e_i[l];
+  const ListOffset slot = t.slot[l];
+  if (slot != PairTile::kInChunk) {
+    cross.force[slot] = -f;
+    cross.torque[slot] = tj;
+    if constexpr (Energy) cross.energy[slot] = t.e_j[l];
+    if constexpr (kImplicitRoll) cross.roll[slot] = t.roll_j[l];
+  } else {
+    const Index j = t.jj[l];
+    out.f[j] -= f;
+    out.t[j] += tj;
+    if constexpr (Energy) out.strain[j] += t.e_j[l];
+    if constexpr (kImplicitRoll) out.roll_mag[j] += t.roll_j[l];
+  }
+}
+
+/// Listed pairs that do not touch, gathered beside the tile's: their histories are reset and
+/// their cross slots cleared in a loop of their own, whose branches (a spring already zero, a
+/// partner in this chunk) are nearly always taken the same way.
+struct ApartPairs {
+  static constexpr int kCap = 64;
+  ListOffset k[kCap + 1], slot[kCap + 1];
+  int n = 0;
+};
+
+/// Resets what the apart pairs left: the contact ended (or never began), so its history
+/// restarts from zero, written only where it is non-zero so that the lines of idle pairs stay
+/// clean in cache; a cross slot is cleared.
+template <class Law, bool Energy>
+[[gnu::always_inline]] inline void clear_apart(const PairList pairs, const CrossSlots cross, const LawStep step,
+                                               ApartPairs& a) {
+  constexpr bool kImplicitRoll = Law::rolling::implicit;
+  constexpr bool kRollHistory = Law::rolling::has_history;
+  for (int q = 0; q < a.n; ++q) {
+    const ListOffset k = a.k[q];
+    if (step.advance) {
+      if (!(pairs.shear[k] == Vec3{})) pairs.shear[k] = Vec3{};
+      if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
+    }
+    const ListOffset slot = a.slot[q];
+    if (slot != PairTile::kInChunk) {
+      cross.force[slot] = cross.torque[slot] = Vec3{};
+      if constexpr (Energy) cross.energy[slot] = 0;
+      if constexpr (kImplicitRoll) cross.roll[slot] = 0;
+    }
+  }
+  a.n = 0;
+}
+
+/// Particle i's listed pairs, first pass: the overlap test on positions and radii alone
+/// (velocities, mass and material of j are loaded only for a contact, about half of the listed
+/// pairs). Each pair is written both to the tile and to the apart list, and only the count of
+/// the one it belongs to moves on: a branch on the test would be mispredicted at about every
+/// second pair. [first, end) is i's chunk. Returns false when the tile filled before i's list
+/// ended: `k` then says where to go on after the tile has been evaluated.
+template <class Law, bool Energy>
+[[gnu::always_inline]] inline bool gather_pairs(const Bodies bodies, const PairList pairs, const CrossSlots cross,
+                                                const LawStep step, Index i, Index first, Index end, ListOffset& k,
+                                                Index& slot, PairTile& t, ApartPairs& a) {
+  const Vec3 xi = bodies.x[i];
+  const double ri = bodies.r[i];
+  bool done = true;
+  // the counters in registers: stored through the references, every one of them would be read
+  // back at the next pair (the tile's stores may alias them), a chain through memory
+  ListOffset kl = k;
+  Index sl = slot;
+  int tn = t.n, an = a.n;
+  for (const ListOffset k1 = pairs.begin[i + 1]; kl < k1; ++kl) {
+    const Index j = pairs.partner[kl];
+    const bool cross_chunk = j < first || j >= end;
+    const bool touching = spheres_overlap(xi, bodies.x[j], ri, bodies.r[j]);
+    const ListOffset my_slot = cross_chunk ? sl : PairTile::kInChunk;
+    sl += cross_chunk ? 1 : 0;
+    t.ii[tn] = i;
+    t.jj[tn] = j;
+    t.kk[tn] = kl;
+    t.slot[tn] = my_slot;
+    a.k[an] = kl;
+    a.slot[an] = my_slot;
+    int in = touching ? 1 : 0;
+#if defined(__GNUC__)
+    // hides the test's outcome from the optimiser, which would otherwise split the loop into a
+    // touching and an apart path again, i.e. bring the branch back
+    asm("" : "+r"(in));
+#endif
+    tn += in;
+    an += 1 - in;
+    if (an == ApartPairs::kCap) {
+      a.n = an;
+      clear_apart<Law, Energy>(pairs, cross, step, a);
+      an = 0;
+    }
+    if (tn == kTile) {
+      ++kl;
+      done = kl == k1;
+      break;
+    }
+  }
+  k = kl;
+  slot = sl;
+  t.n = tn;
+  a.n = an;
+  clear_apart<Law, Energy>(pairs, cross, step, a);
+  return done;
 }
 
 /// Particle i's contacts with the walls of its list; `chunk` is its chunk's index.
@@ -305,6 +465,8 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
   const YoungFragments young = c.young;
   const LoopFlags flags = c.flags;
   const std::size_t n = c.n, ch = c.chunk_size, nc = c.chunks;
+  PairTile t; // this thread's
+  ApartPairs apart;
 #pragma omp for schedule(dynamic, 1)
   for (std::size_t chunk = 0; chunk < nc; ++chunk) {
     const Index first = static_cast<Index>(chunk * ch);
@@ -320,16 +482,50 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
     // threads at once (false sharing: a run with the audit gained nothing from 2 threads)
     double audit_sum = 0;
     double* audit = &audit_sum;
+    // the pairs of successive particles fill a tile; when it is full (or ends the chunk) the law
+    // runs over it, and its results, then each finished particle's walls and sums, are applied
+    // in the order of the one-contact loop
+    Collected acc; // of the particle whose results are being applied
+    auto flush = [&] {
+      if (t.n > 0) {
+        if (young.on) {
+          if (step.advance)
+            eval_tile<Law, Energy, true, true>(bodies, pairs, table, step, young, t);
+          else
+            eval_tile<Law, Energy, false, true>(bodies, pairs, table, step, young, t);
+        } else if (step.advance) {
+          eval_tile<Law, Energy, true, false>(bodies, pairs, table, step, young, t);
+        } else {
+          eval_tile<Law, Energy, false, false>(bodies, pairs, table, step, young, t);
+        }
+      }
+      int l = 0;
+      for (int q = 0; q < t.np; ++q) {
+        for (; l < t.pend[q]; ++l) apply_lane<Law, Energy>(t, l, pairs, cross, out, step, flags.audit, audit, acc);
+        if (!t.pdone[q]) continue;
+        const Index i = t.pi[q];
+        if (flags.walls) wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
+        out.f[i] += acc.f;
+        out.t[i] += acc.t;
+        if constexpr (Energy) out.strain[i] += acc.strain;
+        if constexpr (kImplicitRoll) out.roll_mag[i] += acc.roll;
+        acc = Collected{};
+      }
+      t.n = t.np = 0;
+    };
     for (Index i = first; i < end; ++i) {
-      Collected acc;
-      if (flags.pairs)
-        pair_contacts<Law, Energy>(bodies, pairs, cross, out, table, step, young, flags, audit, i, first, end, slot, acc);
-      if (flags.walls) wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
-      out.f[i] += acc.f;
-      out.t[i] += acc.t;
-      if constexpr (Energy) out.strain[i] += acc.strain;
-      if constexpr (kImplicitRoll) out.roll_mag[i] += acc.roll;
+      ListOffset k = pairs.begin[i];
+      for (;;) {
+        const bool done = !flags.pairs || gather_pairs<Law, Energy>(bodies, pairs, cross, step, i, first, end, k, slot, t, apart);
+        const int q = t.np++;
+        t.pi[q] = i;
+        t.pend[q] = t.n;
+        t.pdone[q] = done;
+        if (t.n == kTile || t.np == kTile) flush();
+        if (done) break;
+      }
     }
+    flush();
     if (flags.audit) obs.audit_chunk[chunk] = audit_sum;
   }
   }
