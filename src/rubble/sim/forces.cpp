@@ -63,6 +63,7 @@ struct PairList {
   const ListOffset* begin;
   const Index* partner;
   Vec3 *shear, *roll;
+  ListOffset count; ///< listed pairs
 };
 /// The wall list, its histories and the surfaces.
 struct WallList {
@@ -137,6 +138,8 @@ RUBBLE_HD ContactForces sibling_law(const PairParams& pp, const ContactGeometry&
 /// and its results are then applied in list order, so forces, histories and sums are bitwise
 /// those of the one-contact-at-a-time loop.
 constexpr int kTile = 32;
+/// How far ahead the first pass prefetches a partner's position (list entries).
+constexpr int kPrefetchPairs = 16;
 
 struct alignas(64) PairTile {
   // inputs: the pair and its list entry
@@ -323,6 +326,15 @@ template <class Law, bool Energy>
   int tn = t.n, an = a.n;
   for (const ListOffset k1 = pairs.begin[i + 1]; kl < k1; ++kl) {
     const Index j = pairs.partner[kl];
+    // the partner 16 pairs on: its position and radius, which a large bed has to bring from
+    // memory (after the Morton sort a partner above or below lies far away in index)
+    const Index jp = pairs.partner[std::min<ListOffset>(kl + kPrefetchPairs, pairs.count - 1)];
+    __builtin_prefetch(bodies.x + jp);
+    __builtin_prefetch(bodies.r + jp);
+    // and this partner's velocities and mass, which the tile will read if it touches
+    __builtin_prefetch(bodies.v + j);
+    __builtin_prefetch(bodies.w + j);
+    __builtin_prefetch(bodies.m + j);
     const bool cross_chunk = j < first || j >= end;
     const bool touching = spheres_overlap(xi, bodies.x[j], ri, bodies.r[j]);
     const ListOffset my_slot = cross_chunk ? sl : PairTile::kInChunk;
@@ -561,7 +573,7 @@ void Simulation::compute_forces(bool advance, ForceParts which) {
   c.chunk_size = nl_.chunk_size();
   c.chunks = nl_.num_chunks();
   c.bodies = {ps_.x(), ps_.v(), ps_.w(), ps_.radius(), ps_.mass(), ps_.material()};
-  c.pairs = {nl_.begin(), nl_.partner(), nl_.shear(), nl_.rolling()};
+  c.pairs = {nl_.begin(), nl_.partner(), nl_.shear(), nl_.rolling(), static_cast<ListOffset>(nl_.num_pairs())};
   c.walls = {nl_.wall_begin(), nl_.wall_element(), nl_.wall_shear(), nl_.wall_rolling(), walls_.data(),
              vtx_begin_.data(), vtx_items_.data()};
   c.cross = {nl_.cross_force(), nl_.cross_torque(), nl_.cross_energy(), nl_.cross_rolling(), nl_.chunk_slot_begin()};
