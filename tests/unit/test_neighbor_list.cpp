@@ -13,6 +13,7 @@
 
 #include "rubble/core/random.hpp"
 #include "rubble/neighbor/neighbor_list.hpp"
+#include "rubble/neighbor/wall_index.hpp"
 #include "rubble/particles/particle_store.hpp"
 #include "test_support.hpp"
 
@@ -412,6 +413,84 @@ TEST(NeighborListRegression, LargestSphereOfLevelAtGridOrigin) {
     nl.build(ps, {}, {});
     EXPECT_EQ(nl.num_pairs(), 1u);
   }
+}
+
+
+
+/// A soup of `n` random triangles of up to 1 cm in a 10 cm cube, as elements of part 0.
+std::vector<WallElement> triangle_soup(int n, std::uint64_t seed) {
+  const CounterRng rng(seed);
+  std::vector<WallElement> soup;
+  for (int t = 0; t < n; ++t) {
+    double u[4], w[4], z[4];
+    rng.uniform4(3 * t, u);
+    rng.uniform4(3 * t + 1, w);
+    rng.uniform4(3 * t + 2, z);
+    WallElement e;
+    e.kind = WallKind::Triangle;
+    e.id = static_cast<WallElementId>(t + 1);
+    e.point = {0.1 * u[0], 0.1 * u[1], 0.1 * u[2]};
+    e.b = e.point + Vec3{0.01 * (w[0] - 0.5), 0.01 * (w[1] - 0.5), 0.01 * (w[2] - 0.5)};
+    e.c = e.point + Vec3{0.01 * (z[0] - 0.5), 0.01 * (z[1] - 0.5), 0.01 * (z[2] - 0.5)};
+    e.normal = cross(e.b - e.point, e.c - e.point);
+    e.normal = (1.0 / norm(e.normal)) * e.normal;
+    soup.push_back(e);
+  }
+  return soup;
+}
+
+/// Checks that every element within `reach` of a query point is a candidate, and that the
+/// candidates come sorted and once each, for 2000 random points in and around the soup.
+/// Returns the mean number of candidates a query.
+double check_candidates(const WallIndex& index, const std::vector<WallElement>& walls, int soup) {
+  const CounterRng rng(99);
+  std::vector<Index> out;
+  std::size_t total = 0;
+  for (int q = 0; q < 2000; ++q) {
+    double u[4];
+    rng.uniform4(q, u);
+    const Vec3 x{0.12 * u[0] - 0.01, 0.12 * u[1] - 0.01, 0.12 * u[2] - 0.01};
+    const double reach = 0.001 + 0.004 * u[3];
+    out.clear();
+    index.candidates(x, reach, out);
+    total += out.size();
+    EXPECT_TRUE(std::is_sorted(out.begin(), out.end()));
+    EXPECT_EQ(std::adjacent_find(out.begin(), out.end()), out.end());
+    for (int e = 0; e < soup; ++e) {
+      Feature f;
+      const Vec3 cp = closest_point_on_triangle(x, walls[e].point, walls[e].b, walls[e].c, f);
+      if (norm(cp - x) <= reach) {
+        EXPECT_TRUE(std::binary_search(out.begin(), out.end(), static_cast<Index>(e))) << "query " << q << " element " << e;
+      }
+    }
+  }
+  return static_cast<double>(total) / 2000.0;
+}
+
+
+// The wall index's two ways to store a part's cells, the dense table of a small box and the
+// sorted keys of a large one, both find every triangle within reach of a point (brute force
+// over the soup); a query on the dense table finds the same few candidates, far fewer than all.
+TEST(WallIndex, DenseTableAndSortedKeysFindEveryTriangleWithinReach) {
+  const int soup = 300;
+  std::vector<WallElement> walls = triangle_soup(soup, 5);
+  WallIndex dense;
+  dense.build(walls, 1, 0.005);
+  ASSERT_TRUE(dense.dense(0)); // a 10 cm box of 5 mm cells: 24^3 cells for some 2,000 entries
+  const double per_query_dense = check_candidates(dense, walls, soup);
+  // one more triangle 100 m away makes the box 2e4 cells a side: only the keys are kept
+  WallElement far = walls[0];
+  far.point = far.point + Vec3{100, 100, 100};
+  far.b = far.b + Vec3{100, 100, 100};
+  far.c = far.c + Vec3{100, 100, 100};
+  walls.push_back(far);
+  WallIndex keys;
+  keys.build(walls, 1, 0.005);
+  ASSERT_FALSE(keys.dense(0));
+  const double per_query_keys = check_candidates(keys, walls, soup);
+  // a query of reach <= 5 mm visits at most 3^3 cells of 5 mm: a small share of the 300
+  EXPECT_LT(per_query_dense, 0.25 * soup);
+  EXPECT_LT(per_query_keys, 0.25 * soup);
 }
 
 } // namespace

@@ -235,9 +235,9 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
     for (std::int64_t cz = z0; cz <= z1; ++cz)
       for (std::int64_t cy = y0; cy <= y1; ++cy)
         for (std::int64_t cx = x0; cx <= x1; ++cx) bl[nb++] = l.offset + cell_hash(cx, cy, cz, l.mask);
-    // hashed cells may collide; visit each bucket once
-    std::sort(bl.begin(), bl.begin() + nb);
-    nb = static_cast<std::size_t>(std::unique(bl.begin(), bl.begin() + nb) - bl.begin());
+    // hashed cells may collide: a bucket met twice lists its particles twice, and the caller,
+    // which sorts a particle's candidates, drops the repeats (cheaper than sorting the 27
+    // buckets of every particle, as this did before: a tenth of a build)
     for (std::size_t q = 0; q < nb; ++q) {
       for (Index s = cell_start[bl[q]]; s < cell_start[bl[q] + 1]; ++s) {
         const Index j = cell_items[s];
@@ -281,6 +281,7 @@ void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallEleme
       const std::size_t first = out.size();
       pair_candidates(i, ps, g, skin, level_of_, cell_start_, cell_items_, out);
       std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+      out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(first), out.end()), out.end());
       begin_[i + 1] = static_cast<Index>(out.size() - first);
       const std::size_t wfirst = wout.size();
       find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, scratch, wout);

@@ -87,6 +87,25 @@ void WallIndex::build(std::span<const WallElement> rest, std::size_t nparts, dou
       g.items[q] = en[q].second;
     }
     g.start.push_back(static_cast<Index>(en.size()));
+    // the dense table, where the box is small enough
+    if (g.keys.empty()) continue;
+    g.nx = static_cast<std::int64_t>(std::floor((hi[p].x - g.lo.x) / cell)) + 2;
+    g.ny = static_cast<std::int64_t>(std::floor((hi[p].y - g.lo.y) / cell)) + 2;
+    g.nz = static_cast<std::int64_t>(std::floor((hi[p].z - g.lo.z) / cell)) + 2;
+    const std::int64_t cells = g.nx * g.ny * g.nz;
+    if (cells > kDenseCells || cells > kDensePerItem * static_cast<std::int64_t>(en.size())) {
+      g.nx = g.ny = g.nz = 0;
+      continue;
+    }
+    g.dense.assign(static_cast<std::size_t>(cells) + 1, 0);
+    constexpr std::uint64_t mask = (std::uint64_t{1} << 21) - 1;
+    for (std::size_t q = 0; q + 1 < g.start.size(); ++q) {
+      const std::uint64_t key = g.keys[q];
+      const auto i = static_cast<std::int64_t>(key & mask), j = static_cast<std::int64_t>((key >> 21) & mask),
+                 k = static_cast<std::int64_t>(key >> 42);
+      g.dense[static_cast<std::size_t>(i + g.nx * (j + g.ny * k)) + 1] = g.start[q + 1] - g.start[q];
+    }
+    for (std::size_t c = 0; c < static_cast<std::size_t>(cells); ++c) g.dense[c + 1] += g.dense[c];
   }
 }
 
@@ -105,6 +124,17 @@ void WallIndex::candidates(Vec3 x, double reach, std::vector<Index>& out) const 
     const std::int64_t i0 = c0(xr.x - reach, g.lo.x), i1 = c0(xr.x + reach, g.lo.x);
     const std::int64_t j0 = c0(xr.y - reach, g.lo.y), j1 = c0(xr.y + reach, g.lo.y);
     const std::int64_t k0 = c0(xr.z - reach, g.lo.z), k1 = c0(xr.z + reach, g.lo.z);
+    if (!g.dense.empty()) {
+      // a row of cells i0..i1 is one run of items
+      const std::int64_t ia = std::min(i0, g.nx - 1), ib = std::min(i1, g.nx - 1);
+      for (std::int64_t k = k0; k <= std::min(k1, g.nz - 1); ++k)
+        for (std::int64_t j = j0; j <= std::min(j1, g.ny - 1); ++j) {
+          const std::int64_t row = g.nx * (j + g.ny * k);
+          const Index a = g.dense[static_cast<std::size_t>(row + ia)], b = g.dense[static_cast<std::size_t>(row + ib + 1)];
+          out.insert(out.end(), g.items.begin() + a, g.items.begin() + b);
+        }
+      continue;
+    }
     for (std::int64_t k = k0; k <= k1; ++k)
       for (std::int64_t j = j0; j <= j1; ++j)
         for (std::int64_t i = i0; i <= i1; ++i) {

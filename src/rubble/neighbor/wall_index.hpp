@@ -5,7 +5,8 @@
 /// swings carries its grid along, so the grid is never rebuilt as the machine moves. A query
 /// maps the sphere centre into each part's rest frame (x_rest = R^T (x - d)) and visits the
 /// cells the sphere overlaps. Cells are stored sorted by key, so memory follows the number of
-/// occupied cells, not the part's bounding box.
+/// occupied cells, not the part's bounding box; a part with few cells in its box also gets a
+/// dense table of them (PartGrid::dense), which a query reads a row at a time.
 #include <algorithm>
 #include <cstdint>
 #include <span>
@@ -35,6 +36,8 @@ public:
   [[nodiscard]] Vec3 centre(std::size_t part) const { return grids_[part].centre; }
   [[nodiscard]] double radius(std::size_t part) const { return std::max(grids_[part].radius, 0.0); }
   [[nodiscard]] bool empty() const { return n_elems_ == 0; }
+  /// Whether a part's cells are also in a dense table (PartGrid::dense), which queries read.
+  [[nodiscard]] bool dense(std::size_t part) const { return !grids_[part].dense.empty(); }
   [[nodiscard]] std::size_t num_elements() const { return n_elems_; }
 
   /// Appends to `out` every element that may lie within `reach` of x (planes: all of them).
@@ -49,8 +52,15 @@ private:
     Vec3 lo;           ///< grid origin (rest frame)
     std::vector<std::uint64_t> keys; ///< occupied cells, sorted
     std::vector<Index> start;        ///< items of keys[k]: items[start[k] .. start[k+1])
-    std::vector<Index> items;
+    std::vector<Index> items;        ///< in key order, i.e. by (k, j, i): a row of cells is contiguous
+    /// A part whose box holds few enough cells (kDenseCells) also gets a dense table: the first
+    /// item of every cell i + nx (j + ny k), so that a query reads a row of cells with two
+    /// loads instead of a binary search a cell (the drum of bench/: 20 % of a list build).
+    std::int64_t nx = 0, ny = 0, nz = 0;
+    std::vector<Index> dense; ///< nx ny nz + 1 offsets into items; empty: keys only
   };
+  /// The most cells a dense table may have (4 bytes each), and the most per indexed item.
+  static constexpr std::int64_t kDenseCells = std::int64_t{1} << 22, kDensePerItem = 64;
   double cell_ = 0;
   std::size_t n_elems_ = 0;
   std::vector<Index> planes_;

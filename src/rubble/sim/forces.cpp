@@ -335,6 +335,8 @@ template <class Law, bool Energy>
     __builtin_prefetch(bodies.v + j);
     __builtin_prefetch(bodies.w + j);
     __builtin_prefetch(bodies.m + j);
+    // and its spring, which the tile or the apart pairs' clearing reads
+    __builtin_prefetch(pairs.shear + kl);
     const bool cross_chunk = j < first || j >= end;
     const bool touching = spheres_overlap(xi, bodies.x[j], ri, bodies.r[j]);
     const ListOffset my_slot = cross_chunk ? sl : PairTile::kInChunk;
