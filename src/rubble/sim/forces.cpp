@@ -167,6 +167,16 @@ struct alignas(64) PairTile {
   int np = 0;
 };
 
+/// A build for any x86-64 (RUBBLE_NATIVE off) compiles the tile loop also for AVX2 and AVX-512
+/// and picks one at start-up (GCC's target_clones): with SSE2's two lanes alone the tiles ran
+/// slower than one contact at a time (bed_10k 5.1e6 against 6.8e6 PS/s). A native build has
+/// the machine's widest vectors already. Results do not depend on the clone: no a*b+c is fused.
+#if defined(RUBBLE_TILE_TARGET_CLONES)
+#define RUBBLE_TILE_CLONES [[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+#else
+#define RUBBLE_TILE_CLONES
+#endif
+
 RUBBLE_HD Vec3 load(const Vec3* a, std::size_t k) { return Vec3{a[k].x, a[k].y, a[k].z}; }
 RUBBLE_HD Vec3 choose(bool c, Vec3 a, Vec3 b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
 /// a if c, else b, field by field (a select in each lane)
@@ -189,7 +199,7 @@ RUBBLE_HD ContactForces choose(bool c, const ContactForces& a, const ContactForc
 /// loop (component loads and stores, no aggregate copies, `advance` a constant). A young
 /// sibling pair's lane takes the sibling law, as in the one-contact loop.
 template <class Law, bool Energy, bool Advance, bool Young>
-[[gnu::noinline]] void eval_tile(const Bodies bodies, const PairList pairs, const PairTable table, LawStep step,
+[[gnu::noinline]] RUBBLE_TILE_CLONES void eval_tile(const Bodies bodies, const PairList pairs, const PairTable table, LawStep step,
                                  const YoungFragments young, PairTile& __restrict t) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
