@@ -16,6 +16,12 @@ constexpr std::int64_t kMaxCell = (1 << 21) - 1;
 std::uint64_t pack(std::int64_t i, std::int64_t j, std::int64_t k) {
   return static_cast<std::uint64_t>(i) | static_cast<std::uint64_t>(j) << 21 | static_cast<std::uint64_t>(k) << 42;
 }
+void unpack(std::uint64_t key, std::int64_t& i, std::int64_t& j, std::int64_t& k) {
+  constexpr auto mask = static_cast<std::uint64_t>(kMaxCell);
+  i = static_cast<std::int64_t>(key & mask);
+  j = static_cast<std::int64_t>((key >> 21) & mask);
+  k = static_cast<std::int64_t>(key >> 42);
+}
 
 } // namespace
 
@@ -98,11 +104,9 @@ void WallIndex::build(std::span<const WallElement> rest, std::size_t nparts, dou
       continue;
     }
     g.dense.assign(static_cast<std::size_t>(cells) + 1, 0);
-    constexpr std::uint64_t mask = (std::uint64_t{1} << 21) - 1;
     for (std::size_t q = 0; q + 1 < g.start.size(); ++q) {
-      const std::uint64_t key = g.keys[q];
-      const auto i = static_cast<std::int64_t>(key & mask), j = static_cast<std::int64_t>((key >> 21) & mask),
-                 k = static_cast<std::int64_t>(key >> 42);
+      std::int64_t i, j, k;
+      unpack(g.keys[q], i, j, k);
       g.dense[static_cast<std::size_t>(i + g.nx * (j + g.ny * k)) + 1] = g.start[q + 1] - g.start[q];
     }
     for (std::size_t c = 0; c < static_cast<std::size_t>(cells); ++c) g.dense[c + 1] += g.dense[c];

@@ -219,9 +219,8 @@ template <class Law, bool Energy, bool Advance, bool Young>
     Vec3 roll = kRollHistory ? load(pairs.roll, k) : Vec3{};
     ContactForces cfo = Law::eval(pp, g, step, LawHistory{&shear, kRollHistory ? &roll : nullptr});
     if constexpr (Young) {
-      // YoungFragments::siblings and age without short cuts, so that the lanes need no branch
       const double age = young.age(i, j);
-      const bool sibling = (young.family[i] != 0) & (young.family[i] == young.family[j]) & (age < young.time);
+      const bool sibling = young.siblings_at(i, j, age);
       // both laws and the scaled contact, then a choice of lanes: a branch around a law would
       // keep GCC from vectorizing the loop
       const ContactForces sib = sibling_law(pp, g, step, young.spring_scale(age), young.spring_rate());
@@ -248,6 +247,13 @@ template <class Law, bool Energy, bool Advance, bool Young>
       t.e_j[l] = pp.share_n_j * en + pp.share_t_j * cfo.energy_t;
     }
   }
+}
+
+using EvalTile = void (*)(Bodies, PairList, PairTable, LawStep, YoungFragments, PairTile&);
+/// The instantiation of eval_tile for a step's `advance` and fragment damping.
+template <class Law, bool Energy> EvalTile eval_tile_for(bool advance, bool young) {
+  if (young) return advance ? &eval_tile<Law, Energy, true, true> : &eval_tile<Law, Energy, false, true>;
+  return advance ? &eval_tile<Law, Energy, true, false> : &eval_tile<Law, Energy, false, false>;
 }
 
 /// Adds lane l's results to i's sums and to j (or j's cross slot), as the one-contact loop
@@ -491,6 +497,7 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
   const std::size_t n = c.n, ch = c.chunk_size, nc = c.chunks;
   PairTile t; // this thread's
   ApartPairs apart;
+  const EvalTile eval = eval_tile_for<Law, Energy>(step.advance, young.on);
 #pragma omp for schedule(dynamic, 1)
   for (std::size_t chunk = 0; chunk < nc; ++chunk) {
     const Index first = static_cast<Index>(chunk * ch);
@@ -511,18 +518,7 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
     // in the order of the one-contact loop
     Collected acc; // of the particle whose results are being applied
     auto flush = [&] {
-      if (t.n > 0) {
-        if (young.on) {
-          if (step.advance)
-            eval_tile<Law, Energy, true, true>(bodies, pairs, table, step, young, t);
-          else
-            eval_tile<Law, Energy, false, true>(bodies, pairs, table, step, young, t);
-        } else if (step.advance) {
-          eval_tile<Law, Energy, true, false>(bodies, pairs, table, step, young, t);
-        } else {
-          eval_tile<Law, Energy, false, false>(bodies, pairs, table, step, young, t);
-        }
-      }
+      if (t.n > 0) eval(bodies, pairs, table, step, young, t);
       int l = 0;
       for (int q = 0; q < t.np; ++q) {
         for (; l < t.pend[q]; ++l) apply_lane<Law, Energy>(t, l, pairs, cross, out, step, flags.audit, audit, acc);

@@ -21,9 +21,15 @@ struct YoungFragments {
   bool on = false;        ///< fragment damping set
   bool global_on = false; ///< on and global > 0
 
-  /// Whether i and j are young siblings; sets their age (the younger one's).
+  /// Whether i and j are young siblings, their contact being of age `age` (age(i, j)). Without
+  /// short cuts, so that the force loop's SIMD lanes need no branch.
+  [[nodiscard]] RUBBLE_HD bool siblings_at(Index i, Index j, double age) const {
+    return (family[i] != 0) & (family[i] == family[j]) & (age < time);
+  }
+  /// Whether i and j are young siblings; sets the age of their contact (the younger one's).
   [[nodiscard]] RUBBLE_HD bool siblings(Index i, Index j, double& age) const {
-    return family[i] != 0 && family[i] == family[j] && (age = now - std::max(birth[i], birth[j])) < time;
+    age = this->age(i, j);
+    return siblings_at(i, j, age);
   }
   /// The sibling law's spring scale at that age, and its rate [1/s].
   [[nodiscard]] RUBBLE_HD double spring_scale(double age) const { return 1.0 - local * (1.0 - age / time); }
