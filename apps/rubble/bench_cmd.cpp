@@ -187,6 +187,7 @@ int run_bench(const BenchOptions& o) {
   cfg.dt = o.dt;
   cfg.skin = 0.4e-3;
   cfg.gravity = {0, 0, -9.81};
+  cfg.exact_sums = o.exact_sums;
   if (std::string why; !parse_rolling_model(o.rolling, cfg.rolling, &why)) throw InputError("--rolling: " + why);
   Simulation sim(std::move(mats), cfg);
   std::optional<Box> file_box;

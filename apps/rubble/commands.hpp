@@ -25,6 +25,7 @@ struct BenchOptions {
   std::string rolling = "off";
   std::string write; ///< write the final state as `id x y z radius` to this file
   double dt = 1e-5;
+  bool exact_sums = false; ///< SimConfig::exact_sums
 };
 int run_bench(const BenchOptions& o);
 

@@ -5,6 +5,7 @@ add_executable(rubble_unit_tests
   test_neighbor_list.cpp
   test_xyz_reader.cpp
   test_simulation.cpp
+  test_exact_sums.cpp
   test_stl.cpp
   test_motion.cpp
   test_quadratic_fit.cpp

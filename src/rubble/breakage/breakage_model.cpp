@@ -1,5 +1,6 @@
 #include "rubble/breakage/breakage_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -101,6 +102,23 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
       }
       peak[i] = e;
     }
+  }
+  // with exact sums, the events in the order of the mothers' ids, not of their indices: the
+  // fragments' ids, the ledger's and the totals' sums then depend on the particles alone (and
+  // will not on MPI ranks)
+  if (sim.config().exact_sums && breaking.size() > 1) {
+    std::vector<std::size_t> order(breaking.size());
+    for (std::size_t q = 0; q < order.size(); ++q) order[q] = q;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return ps.id()[breaking[a]] < ps.id()[breaking[b]]; });
+    std::vector<Index> b2(order.size());
+    std::vector<double> e2(order.size());
+    for (std::size_t q = 0; q < order.size(); ++q) {
+      b2[q] = breaking[order[q]];
+      e2[q] = breaking_energy[order[q]];
+    }
+    breaking.swap(b2);
+    breaking_energy.swap(e2);
   }
   // replacement, all events of the step together (one list rebuild for all of them)
   if (!breaking.empty()) sim.begin_replacement();

@@ -206,8 +206,9 @@ void sort_into_buckets(const ParticleStore& ps, const Vec3* x, std::size_t n, co
 }
 
 /// Appends to `out` the partners j of particle i within r_i + r_j + skin: every j on a
-/// higher level, and on i's own level those with j > i (each pair once), unsorted.
-void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, double skin,
+/// higher level, and on i's own level those with j > i (`by_id`: id_j > id_i), each pair once,
+/// unsorted.
+void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, double skin, bool by_id,
                      const std::vector<Index>& level_of, const std::vector<Index>& cell_start,
                      const std::vector<Index>& cell_items, std::vector<Index>& out) {
   const Vec3* x = ps.x();
@@ -215,6 +216,8 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
   std::array<std::uint64_t, 27> bl{};
   const Vec3 xi = x[i];
   const double ri = r[i];
+  const ParticleId* id = ps.id();
+  const ParticleId idi = id[i];
   const int Li = static_cast<int>(level_of[i]);
   for (int L = Li; L < g.nlev; ++L) {
     const Level& l = g.lev[L];
@@ -241,7 +244,7 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
     for (std::size_t q = 0; q < nb; ++q) {
       for (Index s = cell_start[bl[q]]; s < cell_start[bl[q] + 1]; ++s) {
         const Index j = cell_items[s];
-        if (L == Li && j <= i) continue;
+        if (L == Li && (by_id ? id[j] <= idi : j <= i)) continue;
         const double cut = ri + r[j] + skin;
         if (norm2(x[j] - xi) < cut * cut) out.push_back(j);
       }
@@ -279,7 +282,7 @@ void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallEleme
     for (std::size_t i = blk * kBlock; i < i_end; ++i) {
       if (ps.removed(static_cast<Index>(i))) continue;
       const std::size_t first = out.size();
-      pair_candidates(i, ps, g, skin, level_of_, cell_start_, cell_items_, out);
+      pair_candidates(i, ps, g, skin, cfg_.owner_by_id, level_of_, cell_start_, cell_items_, out);
       std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
       out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(first), out.end()), out.end());
       begin_[i + 1] = static_cast<Index>(out.size() - first);
@@ -488,20 +491,23 @@ Index NeighborList::level_of_radius(double r) const { return level_for(r, grid_.
 
 void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
                                       std::vector<std::uint64_t>& buckets) const {
-  // Owners as in a build: the particle on the finer level, on one level the lower index.
-  // Every other particle has a lower index than i, so it owns the pair when its level is
-  // not coarser than i's. The test is the build's: |x0_i - x0_j| < r_i + r_j + skin, which
-  // is symmetric to the bit.
+  // Owners as in a build: the particle on the finer level, on one level the lower index (or
+  // id). Every other particle has a lower index than i, so it owns the pair when its level is
+  // not coarser than i's (on one level with owner_by_id: when its id is lower). The test is
+  // the build's: |x0_i - x0_j| < r_i + r_j + skin, which is symmetric to the bit.
   const Vec3* x0 = x0_.data();
   const double* r = ps.radius();
   const double skin = cfg_.skin;
   const Vec3 xi = x0[i];
   const double ri = r[i];
   const Index Li = level_of_[i];
+  const bool by_id = cfg_.owner_by_id;
+  const ParticleId* id = ps.id();
   auto consider = [&](Index j) {
     const double cut = ri + r[j] + skin;
     if (!(norm2(x0[j] - xi) < cut * cut)) return;
-    if (level_of_[j] <= Li) out.emplace_back(j, i);
+    const bool j_owns = level_of_[j] < Li || (level_of_[j] == Li && (!by_id || id[j] < id[i]));
+    if (j_owns) out.emplace_back(j, i);
     else out.emplace_back(i, j);
   };
   const Grid& g = grid_;

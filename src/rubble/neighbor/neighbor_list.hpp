@@ -11,8 +11,8 @@
 /// cells of 3 mm fragments; the fragment finds the rock instead. Cells are hashed, so memory
 /// follows the particle count, not the domain volume.
 ///
-/// Each pair is stored once: at the particle of the finer level, or at the lower index when
-/// both are on one level. Lists are sorted by partner index.
+/// Each pair is stored once: at the particle of the finer level, or at the lower index (with
+/// `owner_by_id`, the lower id) when both are on one level. Lists are sorted by partner index.
 ///
 /// Deterministic force sums: particles are cut into fixed chunks of `chunk_size` consecutive
 /// indices (independent of the thread count). A chunk adds pair forces directly to the
@@ -49,6 +49,10 @@ struct NeighborConfig {
   bool rolling_history = false; ///< keep a rolling-spring history per contact (EPSD)
   bool strain_energy = false;   ///< cross slots also carry the partner's strain energy
   bool rolling_magnitude = false; ///< cross slots also carry the partner's rolling torque magnitude (cdt_edem)
+  /// On one level a pair is owned by its lower id rather than its lower index, so that which
+  /// particle owns a pair (and from which side its contact is evaluated) does not depend on
+  /// the numbering: the rule of exact sums (SimConfig::exact_sums) and of MPI ranks.
+  bool owner_by_id = false;
 };
 
 /// Statistics of the last build, for logs and benchmarks.

@@ -12,6 +12,7 @@
 #include "rubble/contact/hertz_mindlin.hpp"
 #include "rubble/contact/law_table.hpp"
 #include "rubble/contact/sibling.hpp"
+#include "rubble/core/fixed_point.hpp"
 #include "rubble/sim/simulation.hpp"
 #include "rubble/sim/wall_contact.hpp"
 #include "rubble/sim/young_fragments.hpp"
@@ -20,12 +21,23 @@ namespace rubble {
 
 namespace {
 
-/// What one particle collects from its contacts before it is written back.
-struct Collected {
-  Vec3 f, t;
-  double strain = 0; ///< its share of the contacts' energy (strain-energy observer)
-  double roll = 0;   ///< cdt_edem's rolling torque magnitude on it
+/// What one particle collects from its contacts before it is written back: in doubles, or
+/// (`exact_sums`) in fixed point, whose sums do not depend on the order of the terms
+/// (core/fixed_point.hpp).
+template <bool Exact> struct Collected {
+  using V = std::conditional_t<Exact, FixedVec3, Vec3>;
+  using S = std::conditional_t<Exact, Fixed, double>;
+  V f{}, t{};
+  S strain = 0; ///< its share of the contacts' energy (strain-energy observer)
+  S roll = 0;   ///< cdt_edem's rolling torque magnitude on it
 };
+/// a += b, for a double sum or an exact one
+RUBBLE_HD void add_to(Vec3& a, Vec3 b) { a += b; }
+RUBBLE_HD void add_to(double& a, double b) { a += b; }
+inline void add_to(FixedVec3& a, Vec3 b) { a += to_fixed(b); }
+inline void add_to(Fixed& a, double b) { a += to_fixed(b); }
+inline void sub_from(Vec3& a, Vec3 b) { a -= b; }
+inline void sub_from(FixedVec3& a, Vec3 b) { a -= to_fixed(b); }
 
 /// Energy a contact dissipates in this step (the energy-audit observer): the law's dashpots
 /// and Coulomb sliding, and the work the rolling torques take from the two bodies,
@@ -80,10 +92,29 @@ struct CrossSlots {
   double *energy, *roll;
   const ListOffset* chunk_begin;
 };
-/// Per-particle results: force, torque, strain energy, rolling magnitude.
+/// Per-particle results: force, torque, strain energy, rolling magnitude; with `exact_sums`
+/// the same in fixed point (the gather after the loop adds the cross slots and rounds them).
 struct Results {
   Vec3 *f, *t;
   double *strain, *roll_mag;
+  FixedSums* xs;
+  /// the sums of particle i, exact or not
+  template <bool Exact> [[nodiscard]] auto& force(Index i) const {
+    if constexpr (Exact) return xs[i].f;
+    else return f[i];
+  }
+  template <bool Exact> [[nodiscard]] auto& torque(Index i) const {
+    if constexpr (Exact) return xs[i].t;
+    else return t[i];
+  }
+  template <bool Exact> [[nodiscard]] auto& strain_of(Index i) const {
+    if constexpr (Exact) return xs[i].strain;
+    else return strain[i];
+  }
+  template <bool Exact> [[nodiscard]] auto& roll_of(Index i) const {
+    if constexpr (Exact) return xs[i].roll;
+    else return roll_mag[i];
+  }
 };
 /// The material pairs' parameters (nm x nm).
 struct PairTable {
@@ -96,12 +127,18 @@ struct PartSums {
   const RigidState* pose;
   const unsigned char* moving;
   Vec3* acc;     ///< per chunk: force and torque of every part, `stride` Vec3 a chunk
+  FixedVec3* xacc; ///< the same in fixed point (`exact_sums`)
   std::size_t stride;
+  template <bool Exact> [[nodiscard]] auto* at(std::size_t chunk, PartIndex part) const {
+    if constexpr (Exact) return xacc + chunk * stride + 2 * part;
+    else return acc + chunk * stride + 2 * part;
+  }
 };
 /// Observers that a run may switch on: the energy audit (per chunk) and wear (per wall pair:
 /// normal energy, shear energy, Archard volume).
 struct Observers {
   double* audit_chunk;
+  Fixed* xaudit_chunk; ///< the same in fixed point (`exact_sums`)
   double* wear_slot;
   double archard;
 };
@@ -155,6 +192,9 @@ struct alignas(64) PairTile {
   double roll_i[kTile], roll_j[kTile];       ///< implicit rolling magnitudes
   double e_i[kTile], e_j[kTile];             ///< strain-energy shares
   double audit[kTile];                       ///< energy absorbed in the step
+  // exact_sums: the results above in fixed point, as the low and high halves of the 128-bit
+  // value (fixed_limbs), a column per result (kFix*)
+  std::uint64_t xl[14][kTile], xh[14][kTile];
   // how the results are applied: the cross slot of a pair whose partner lies in another chunk
   ListOffset slot[kTile + 1];
   static constexpr ListOffset kInChunk = ~ListOffset{0};
@@ -176,6 +216,34 @@ struct alignas(64) PairTile {
 #else
 #define RUBBLE_TILE_CLONES
 #endif
+
+/// Columns of PairTile::xh / xl.
+enum FixColumn : int { kFixF = 0, kFixTi = 3, kFixTj = 6, kFixEi = 9, kFixEj = 10, kFixRi = 11, kFixRj = 12, kFixAudit = 13 };
+/// One result of a tile's n lanes split into fixed point, in SIMD lanes.
+RUBBLE_TILE_CLONES void fix_column(const double* __restrict a, std::uint64_t* __restrict h, std::uint64_t* __restrict l,
+                                   int n) {
+  for (int q = 0; q < n; ++q) fixed_limbs(a[q], l[q], h[q]);
+}
+/// exact_sums: the tile's results in fixed point, those the run uses.
+void fix_tile(PairTile& t, bool energy, bool roll, bool audit) {
+  const int n = t.n;
+  const double* cols[9] = {t.fx, t.fy, t.fz, t.tix, t.tiy, t.tiz, t.tjx, t.tjy, t.tjz};
+  for (int c = 0; c < 9; ++c) fix_column(cols[c], t.xh[c], t.xl[c], n);
+  if (energy) {
+    fix_column(t.e_i, t.xh[kFixEi], t.xl[kFixEi], n);
+    fix_column(t.e_j, t.xh[kFixEj], t.xl[kFixEj], n);
+  }
+  if (roll) {
+    fix_column(t.roll_i, t.xh[kFixRi], t.xl[kFixRi], n);
+    fix_column(t.roll_j, t.xh[kFixRj], t.xl[kFixRj], n);
+  }
+  if (audit) fix_column(t.audit, t.xh[kFixAudit], t.xl[kFixAudit], n);
+}
+/// Lane l's column c in fixed point.
+inline Fixed fixed_at(const PairTile& t, int c, int l) { return from_limbs(t.xl[c][l], t.xh[c][l]); }
+inline FixedVec3 fixed3_at(const PairTile& t, int c, int l) {
+  return {fixed_at(t, c, l), fixed_at(t, c + 1, l), fixed_at(t, c + 2, l)};
+}
 
 RUBBLE_HD Vec3 load(const Vec3* a, std::size_t k) { return Vec3{a[k].x, a[k].y, a[k].z}; }
 RUBBLE_HD Vec3 choose(bool c, Vec3 a, Vec3 b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
@@ -258,10 +326,10 @@ template <class Law, bool Energy> EvalTile eval_tile_for(bool advance, bool youn
 
 /// Adds lane l's results to i's sums and to j (or j's cross slot), as the one-contact loop
 /// did at the contact, and writes the springs back.
-template <class Law, bool Energy>
+template <class Law, bool Energy, bool Exact>
 [[gnu::always_inline]] inline void apply_lane(const PairTile& t, int l, const PairList pairs, const CrossSlots cross,
-                                              const Results out, const LawStep step, const bool audit_on, double* audit,
-                                              Collected& acc) {
+                                              const Results out, const LawStep step, const bool audit_on,
+                                              typename Collected<Exact>::S* audit, Collected<Exact>& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
   const Vec3 f{t.fx[l], t.fy[l], t.fz[l]}, tj{t.tjx[l], t.tjy[l], t.tjz[l]};
@@ -269,11 +337,34 @@ template <class Law, bool Energy>
     pairs.shear[t.kk[l]] = Vec3{t.sx[l], t.sy[l], t.sz[l]};
     if constexpr (kRollHistory) pairs.roll[t.kk[l]] = Vec3{t.mx[l], t.my[l], t.mz[l]};
   }
-  if (audit_on) *audit += t.audit[l];
-  acc.f += f;
-  acc.t += Vec3{t.tix[l], t.tiy[l], t.tiz[l]};
-  if constexpr (kImplicitRoll) acc.roll += t.roll_i[l];
-  if constexpr (Energy) acc.strain += t.e_i[l];
+  if constexpr (Exact) { // the tile's results in fixed point already (fix_tile)
+    const FixedVec3 xf = fixed3_at(t, kFixF, l);
+    if (audit_on) *audit += fixed_at(t, kFixAudit, l);
+    acc.f += xf;
+    acc.t += fixed3_at(t, kFixTi, l);
+    if constexpr (kImplicitRoll) acc.roll += fixed_at(t, kFixRi, l);
+    if constexpr (Energy) acc.strain += fixed_at(t, kFixEi, l);
+    const ListOffset slot = t.slot[l];
+    if (slot != PairTile::kInChunk) {
+      cross.force[slot] = -f;
+      cross.torque[slot] = tj;
+      if constexpr (Energy) cross.energy[slot] = t.e_j[l];
+      if constexpr (kImplicitRoll) cross.roll[slot] = t.roll_j[l];
+    } else {
+      const Index j = t.jj[l];
+      FixedSums& sj = out.xs[j];
+      sj.f -= xf;
+      sj.t += fixed3_at(t, kFixTj, l);
+      if constexpr (Energy) sj.strain += fixed_at(t, kFixEj, l);
+      if constexpr (kImplicitRoll) sj.roll += fixed_at(t, kFixRj, l);
+    }
+    return;
+  }
+  if (audit_on) add_to(*audit, t.audit[l]);
+  add_to(acc.f, f);
+  add_to(acc.t, Vec3{t.tix[l], t.tiy[l], t.tiz[l]});
+  if constexpr (kImplicitRoll) add_to(acc.roll, t.roll_i[l]);
+  if constexpr (Energy) add_to(acc.strain, t.e_i[l]);
   const ListOffset slot = t.slot[l];
   if (slot != PairTile::kInChunk) {
     cross.force[slot] = -f;
@@ -282,10 +373,10 @@ template <class Law, bool Energy>
     if constexpr (kImplicitRoll) cross.roll[slot] = t.roll_j[l];
   } else {
     const Index j = t.jj[l];
-    out.f[j] -= f;
-    out.t[j] += tj;
-    if constexpr (Energy) out.strain[j] += t.e_j[l];
-    if constexpr (kImplicitRoll) out.roll_mag[j] += t.roll_j[l];
+    sub_from(out.force<Exact>(j), f);
+    add_to(out.torque<Exact>(j), tj);
+    if constexpr (Energy) add_to(out.strain_of<Exact>(j), t.e_j[l]);
+    if constexpr (kImplicitRoll) add_to(out.roll_of<Exact>(j), t.roll_j[l]);
   }
 }
 
@@ -331,7 +422,7 @@ template <class Law, bool Energy>
 template <class Law, bool Energy>
 [[gnu::always_inline]] inline bool gather_pairs(const Bodies bodies, const PairList pairs, const CrossSlots cross,
                                                 const LawStep step, Index i, Index first, Index end, ListOffset& k,
-                                                Index& slot, PairTile& t, ApartPairs& a) {
+                                                Index& slot, PairTile& t, ApartPairs& a, FixedSums* xs) {
   const Vec3 xi = bodies.x[i];
   const double ri = bodies.r[i];
   bool done = true;
@@ -351,6 +442,11 @@ template <class Law, bool Energy>
     __builtin_prefetch(bodies.v + j);
     __builtin_prefetch(bodies.w + j);
     __builtin_prefetch(bodies.m + j);
+    // exact sums: the partner's two lines of sums, which apply_lane adds to
+    if (xs) {
+      __builtin_prefetch(xs + j, 1);
+      __builtin_prefetch(reinterpret_cast<const char*>(xs + j) + 64, 1);
+    }
     // and its spring, which the tile or the apart pairs' clearing reads
     __builtin_prefetch(pairs.shear + kl);
     const bool cross_chunk = j < first || j >= end;
@@ -391,11 +487,11 @@ template <class Law, bool Energy>
 }
 
 /// Particle i's contacts with the walls of its list; `chunk` is its chunk's index.
-template <class Law, bool Energy>
+template <class Law, bool Energy, bool Exact>
 [[gnu::always_inline]] inline void wall_contacts(const Bodies bodies, const WallList walls, const PairTable table,
                                                  const PartSums parts, const Observers obs, const LawStep step,
                                                  const YoungFragments young, const LoopFlags flags, std::size_t chunk,
-                                                 double* audit, Index i, Collected& acc) {
+                                                 typename Collected<Exact>::S* audit, Index i, Collected<Exact>& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
   const Index wk0 = walls.begin[i], wk1 = walls.begin[i + 1];
@@ -454,15 +550,16 @@ template <class Law, bool Energy>
     const PairParams& pw = row[we.material];
     ContactForces cfo = Law::eval(pw, g, step, LawHistory{walls.shear + k, kRollHistory ? walls.roll + k : nullptr});
     if (young_i) scale_contact(cfo, young.factor(age), young.factor_rate());
-    if (flags.audit) *audit += absorbed(cfo, g, step.dt);
-    acc.f += cfo.force_i;
-    acc.t += cfo.torque_i;
-    if constexpr (kImplicitRoll) acc.roll += cfo.roll_i;
-    if constexpr (Energy) acc.strain += pw.share_n_i * (cfo.energy_n + cfo.energy_approach) + pw.share_t_i * cfo.energy_t;
+    if (flags.audit) add_to(*audit, absorbed(cfo, g, step.dt));
+    add_to(acc.f, cfo.force_i);
+    add_to(acc.t, cfo.torque_i);
+    if constexpr (kImplicitRoll) add_to(acc.roll, cfo.roll_i);
+    if constexpr (Energy)
+      add_to(acc.strain, pw.share_n_i * (cfo.energy_n + cfo.energy_approach) + pw.share_t_i * cfo.energy_t);
     // the part's sums: force, and torque about the origin
-    Vec3* pa = parts.acc + chunk * parts.stride + 2 * we.part;
-    pa[0] -= cfo.force_i;
-    pa[1] -= cross(bodies.x[i], cfo.force_i) + cfo.torque_i;
+    auto* pa = parts.at<Exact>(chunk, we.part);
+    sub_from(pa[0], cfo.force_i);
+    sub_from(pa[1], cross(bodies.x[i], cfo.force_i) + cfo.torque_i);
     if (flags.wear) {
       const double vn = dot(g.v_rel, g.n);
       const Vec3 vt = g.v_rel - vn * g.n;
@@ -477,7 +574,7 @@ template <class Law, bool Energy>
 
 /// The loop over fixed chunks of particles (dynamic schedule; the results do not depend on
 /// which thread takes which chunk).
-template <class Law, bool Energy> void force_loop(const ForceContext& c) {
+template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext& c) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   // the views are copied inside the parallel region: shared with the threads, a struct is
   // reached through a pointer to this frame
@@ -502,41 +599,46 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
   for (std::size_t chunk = 0; chunk < nc; ++chunk) {
     const Index first = static_cast<Index>(chunk * ch);
     const Index end = static_cast<Index>(std::min(n, (chunk + 1) * ch));
-    for (Index i = first; i < end; ++i) out.f[i] = out.t[i] = Vec3{};
+    for (Index i = first; i < end; ++i) out.force<Exact>(i) = out.torque<Exact>(i) = {};
     if constexpr (Energy)
-      for (Index i = first; i < end; ++i) out.strain[i] = 0;
+      for (Index i = first; i < end; ++i) out.strain_of<Exact>(i) = 0;
     if constexpr (kImplicitRoll)
-      for (Index i = first; i < end; ++i) out.roll_mag[i] = 0;
+      for (Index i = first; i < end; ++i) out.roll_of<Exact>(i) = 0;
     Index slot = cross.chunk_begin[chunk];
     // the chunk's audit sum in this thread's frame, stored once at the end: a sum in the shared
     // per-chunk array, next to the other chunks' sums, was written at every contact from two
     // threads at once (false sharing: a run with the audit gained nothing from 2 threads)
-    double audit_sum = 0;
-    double* audit = &audit_sum;
+    typename Collected<Exact>::S audit_sum = 0;
+    auto* audit = &audit_sum;
     // the pairs of successive particles fill a tile; when it is full (or ends the chunk) the law
     // runs over it, and its results, then each finished particle's walls and sums, are applied
     // in the order of the one-contact loop
-    Collected acc; // of the particle whose results are being applied
+    Collected<Exact> acc; // of the particle whose results are being applied
     auto flush = [&] {
-      if (t.n > 0) eval(bodies, pairs, table, step, young, t);
+      if (t.n > 0) {
+        eval(bodies, pairs, table, step, young, t);
+        if constexpr (Exact) fix_tile(t, Energy, kImplicitRoll, flags.audit);
+      }
       int l = 0;
       for (int q = 0; q < t.np; ++q) {
-        for (; l < t.pend[q]; ++l) apply_lane<Law, Energy>(t, l, pairs, cross, out, step, flags.audit, audit, acc);
+        for (; l < t.pend[q]; ++l) apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, flags.audit, audit, acc);
         if (!t.pdone[q]) continue;
         const Index i = t.pi[q];
-        if (flags.walls) wall_contacts<Law, Energy>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
-        out.f[i] += acc.f;
-        out.t[i] += acc.t;
-        if constexpr (Energy) out.strain[i] += acc.strain;
-        if constexpr (kImplicitRoll) out.roll_mag[i] += acc.roll;
-        acc = Collected{};
+        if (flags.walls)
+          wall_contacts<Law, Energy, Exact>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
+        out.force<Exact>(i) += acc.f;
+        out.torque<Exact>(i) += acc.t;
+        if constexpr (Energy) out.strain_of<Exact>(i) += acc.strain;
+        if constexpr (kImplicitRoll) out.roll_of<Exact>(i) += acc.roll;
+        acc = Collected<Exact>{};
       }
       t.n = t.np = 0;
     };
     for (Index i = first; i < end; ++i) {
       ListOffset k = pairs.begin[i];
       for (;;) {
-        const bool done = !flags.pairs || gather_pairs<Law, Energy>(bodies, pairs, cross, step, i, first, end, k, slot, t, apart);
+        const bool done = !flags.pairs || gather_pairs<Law, Energy>(bodies, pairs, cross, step, i, first, end, k, slot, t, apart,
+                                                                       Exact ? out.xs : nullptr);
         const int q = t.np++;
         t.pi[q] = i;
         t.pend[q] = t.n;
@@ -546,16 +648,21 @@ template <class Law, bool Energy> void force_loop(const ForceContext& c) {
       }
     }
     flush();
-    if (flags.audit) obs.audit_chunk[chunk] = audit_sum;
+    if (flags.audit) {
+      if constexpr (Exact) obs.xaudit_chunk[chunk] = audit_sum;
+      else obs.audit_chunk[chunk] = audit_sum;
+    }
   }
   }
 }
 
 using ForceLoop = void (*)(const ForceContext&);
-/// One instantiation of the loop per row of the law table and strain-energy setting.
+/// One instantiation of the loop per row of the law table, strain-energy setting and kind of
+/// sum (double, exact).
 template <std::size_t... K> constexpr auto force_loops(std::index_sequence<K...>) {
-  return std::array<std::array<ForceLoop, 2>, sizeof...(K)>{
-      {{&force_loop<ContactLawRow<K>, false>, &force_loop<ContactLawRow<K>, true>}...}};
+  return std::array<std::array<ForceLoop, 4>, sizeof...(K)>{
+      {{&force_loop<ContactLawRow<K>, false, false>, &force_loop<ContactLawRow<K>, true, false>,
+        &force_loop<ContactLawRow<K>, false, true>, &force_loop<ContactLawRow<K>, true, true>}...}};
 }
 
 } // namespace
@@ -588,7 +695,11 @@ void Simulation::compute_forces(bool advance, ForceParts which) {
   const bool energy = !shear_fraction_.empty();
   if (energy) strain_.resize(c.n);
   if (rolling_is_implicit(cfg_.rolling)) roll_mag_.resize(c.n);
-  c.out = {ps_.f(), ps_.t(), strain_.data(), roll_mag_.data()};
+  const bool exact = cfg_.exact_sums;
+  if (exact) {
+    xsums_.resize(c.n);
+  }
+  c.out = {ps_.f(), ps_.t(), strain_.data(), roll_mag_.data(), xsums_.data()};
   c.table = {pair_table_.data(), nmat_};
   const std::size_t np = parts_.size();
   part_pose_.resize(np);
@@ -600,17 +711,21 @@ void Simulation::compute_forces(bool advance, ForceParts which) {
   // each chunk's sums apart from the next chunk's by more than a cache line (3 Vec3 = 72 bytes),
   // so that two threads never write one line
   part_stride_ = 2 * np + 3;
-  part_acc_.assign(c.chunks * part_stride_, Vec3{});
-  c.parts = {part_pose_.data(), part_moving_.data(), part_acc_.data(), part_stride_};
-  if (audit_on_) audit_chunk_.assign(c.chunks, 0.0);
+  if (exact) xpart_acc_.assign(c.chunks * part_stride_, FixedVec3{});
+  else part_acc_.assign(c.chunks * part_stride_, Vec3{});
+  c.parts = {part_pose_.data(), part_moving_.data(), part_acc_.data(), xpart_acc_.data(), part_stride_};
+  if (audit_on_) {
+    if (exact) xaudit_chunk_.assign(c.chunks, 0);
+    else audit_chunk_.assign(c.chunks, 0.0);
+  }
   if (wear_on_) wear_slot_.resize(3 * nl_.num_wall_pairs());
-  c.obs = {audit_chunk_.data(), wear_slot_.data(), archard_};
+  c.obs = {audit_chunk_.data(), xaudit_chunk_.data(), wear_slot_.data(), archard_};
   c.step.dt = cfg_.dt;
   c.step.advance = advance;
   c.young = young_fragments();
   c.flags = {audit_on_, wear_on_, which != ForceParts::Walls, which != ForceParts::Pairs};
   static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumContactLaws>{});
-  kLoops[static_cast<std::size_t>(cfg_.rolling)][energy ? 1 : 0](c);
+  kLoops[static_cast<std::size_t>(cfg_.rolling)][(energy ? 1 : 0) + (exact ? 2 : 0)](c);
 }
 
 } // namespace rubble

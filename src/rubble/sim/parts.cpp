@@ -54,6 +54,7 @@ std::uint32_t Simulation::add_part(const std::string& name, std::vector<MotionLa
   any_moving_ = any_moving_ || parts_.back().moving;
   wall_index_dirty_ = true;
   part_acc_.clear();
+  xpart_acc_.clear();
   return static_cast<std::uint32_t>(parts_.size() - 1);
 }
 
@@ -83,6 +84,7 @@ std::uint32_t Simulation::add_hinged_part(const std::string& name, HingeSpec h) 
   any_moving_ = true;
   wall_index_dirty_ = true;
   part_acc_.clear();
+  xpart_acc_.clear();
   return static_cast<std::uint32_t>(parts_.size() - 1);
 }
 
@@ -235,9 +237,19 @@ void Simulation::finish_parts_step(bool advance) {
   const double dt = cfg_.dt;
   for (std::size_t k = 0; k < np; ++k) {
     Vec3 f{}, t{};
-    for (std::size_t c = 0; c < nc; ++c) {
-      f += part_acc_[c * part_stride_ + 2 * k];
-      t += part_acc_[c * part_stride_ + 2 * k + 1];
+    if (cfg_.exact_sums) {
+      FixedVec3 xf, xt;
+      for (std::size_t c = 0; c < nc; ++c) {
+        xf += xpart_acc_[c * part_stride_ + 2 * k];
+        xt += xpart_acc_[c * part_stride_ + 2 * k + 1];
+      }
+      f = to_double(xf);
+      t = to_double(xt);
+    } else {
+      for (std::size_t c = 0; c < nc; ++c) {
+        f += part_acc_[c * part_stride_ + 2 * k];
+        t += part_acc_[c * part_stride_ + 2 * k + 1];
+      }
     }
     parts_[k].force = f;
     parts_[k].torque = t;
@@ -279,11 +291,25 @@ void Simulation::finish_parts_step(bool advance) {
   if (wear_on_ && advance) {
     if (wear_.size() != walls_.size()) wear_.resize(walls_.size());
     const Index* we = nl_.wall_element();
-    for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) {
-      TriangleWear& tw = wear_[we[k]];
-      tw.normal_energy += wear_slot_[3 * k];
-      tw.shear_energy += wear_slot_[3 * k + 1];
-      tw.volume += wear_slot_[3 * k + 2];
+    if (cfg_.exact_sums) {
+      // each element's step sum exact, then added to its total (time order: restarts stay exact)
+      xwear_.assign(walls_.size(), {});
+      for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k)
+        for (int q = 0; q < 3; ++q) xwear_[we[k]][q] += to_fixed(wear_slot_[3 * k + q]);
+      for (std::size_t e = 0; e < walls_.size(); ++e) {
+        const auto& s = xwear_[e];
+        if (s[0] == 0 && s[1] == 0 && s[2] == 0) continue;
+        wear_[e].normal_energy += to_double(s[0]);
+        wear_[e].shear_energy += to_double(s[1]);
+        wear_[e].volume += to_double(s[2]);
+      }
+    } else {
+      for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) {
+        TriangleWear& tw = wear_[we[k]];
+        tw.normal_energy += wear_slot_[3 * k];
+        tw.shear_energy += wear_slot_[3 * k + 1];
+        tw.volume += wear_slot_[3 * k + 2];
+      }
     }
   }
 }

@@ -18,9 +18,22 @@ namespace {
 
 /// Sum over i in [0, n) of term(i), in fixed chunks so the result does not depend on the
 /// thread count.
-template <class T, class F> T fixed_order_sum(std::size_t n, F term) {
+template <class T, class F> T fixed_order_sum(std::size_t n, F term, bool exact) {
   constexpr std::size_t kChunk = 4096;
   const std::size_t nc = (n + kChunk - 1) / kChunk;
+  if (exact) { // in fixed point: the same bits in any order (exact_sums)
+    using X = decltype(to_fixed(T{}));
+    std::vector<X> part(nc, X{});
+#pragma omp parallel for schedule(static)
+    for (std::size_t c = 0; c < nc; ++c) {
+      X s{};
+      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) s += to_fixed(term(i));
+      part[c] = s;
+    }
+    X s{};
+    for (const X& p : part) s += p;
+    return to_double(s);
+  }
   std::vector<T> part(nc, T{});
 #pragma omp parallel for schedule(static)
   for (std::size_t c = 0; c < nc; ++c) {
@@ -51,6 +64,22 @@ struct CrossGather {
       if (energy) se[i] += ce[gs[s]];
       if (roll) tr += cr[gs[s]];
     }
+  }
+  /// The same for exact sums: i's slots added to its fixed-point sums x, each rounded to
+  /// double once.
+  void operator()(std::size_t i, const FixedSums& x, Vec3& f, Vec3& t, double* se, double& tr) const {
+    FixedVec3 fs = x.f, ts = x.t;
+    Fixed es = x.strain, rs = x.roll;
+    for (Index s = gb[i]; s < gb[i + 1]; ++s) {
+      fs += to_fixed(cf[gs[s]]);
+      ts += to_fixed(ct[gs[s]]);
+      if (energy) es += to_fixed(ce[gs[s]]);
+      if (roll) rs += to_fixed(cr[gs[s]]);
+    }
+    f = to_double(fs);
+    t = to_double(ts);
+    if (energy) se[i] = to_double(es);
+    if (roll) tr = to_double(rs);
   }
 };
 
@@ -182,7 +211,7 @@ std::vector<RayleighReport> Simulation::rayleigh() const {
 
 NeighborConfig Simulation::neighbor_config() const {
   return NeighborConfig{cfg_.skin, cfg_.chunk_size, rolling_has_history(cfg_.rolling), !shear_fraction_.empty(),
-                        rolling_is_implicit(cfg_.rolling)};
+                        rolling_is_implicit(cfg_.rolling), cfg_.exact_sums};
 }
 
 void Simulation::rebuild_pair_table() {
@@ -272,10 +301,12 @@ void Simulation::evaluate_forces(ForceParts which) {
   Vec3* t = ps_.t();
   double* se = strain_.data();
   const std::size_t n = ps_.size();
+  const bool exact = cfg_.exact_sums;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double tr = 0;
-    gather(i, f[i], t[i], se, tr);
+    if (exact) gather(i, xsums_[i], f[i], t[i], se, tr);
+    else gather(i, f[i], t[i], se, tr);
   }
 }
 
@@ -445,32 +476,61 @@ void Simulation::step() {
   const CrossGather gather(nl_, !shear_fraction_.empty(), roll);
   const std::size_t ch = nl_.chunk_size(), nc = nl_.num_chunks();
   const bool audit_roll = roll && audit_on_;
-  if (audit_roll) roll_loss_chunk_.assign(nc, 0.0);
+  const bool exact = cfg_.exact_sums;
+  if (audit_roll) {
+    if (exact) xroll_loss_chunk_.assign(nc, 0);
+    else roll_loss_chunk_.assign(nc, 0.0);
+  }
   double* rloss = roll_loss_chunk_.data();
+  Fixed* xrloss = xroll_loss_chunk_.data();
+  const FixedSums* xs = xsums_.data();
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t c = 0; c < nc; ++c) {
     const std::size_t i1 = std::min(nn, (c + 1) * ch);
     double loss = 0; // in this thread's frame: the per-chunk array is shared (no false sharing)
+    Fixed xloss = 0;
     for (std::size_t i = c * ch; i < i1; ++i) {
       double tr = roll ? rm[i] : 0.0;
-      gather(i, fw[i], tw[i], se, tr);
+      if (exact) gather(i, xs[i], fw[i], tw[i], se, tr);
+      else gather(i, fw[i], tw[i], se, tr);
       v[i] += hdt * (im[i] * fw[i] + g);
       w[i] += (hdt * ii[i]) * tw[i];
       if (roll && tr > 0) {
         const Vec3 w0 = w[i];
         w[i] = apply_rolling_friction(w0, dt * ii[i] * tr);
-        if (audit_roll) loss += 0.5 * (norm2(w0) - norm2(w[i])) / ii[i];
+        if (audit_roll) {
+          const double e = 0.5 * (norm2(w0) - norm2(w[i])) / ii[i];
+          if (exact) xloss += to_fixed(e);
+          else loss += e;
+        }
       }
     }
-    if (audit_roll) rloss[c] = loss;
+    if (audit_roll) {
+      if (exact) xrloss[c] = xloss;
+      else rloss[c] = loss;
+    }
   }
   lap(times_.gather);
   // 6. part forces, hinge kick, drive power, wear; the contacts' absorbed energy
   finish_parts_step(true);
-  if (audit_on_)
-    for (double a : audit_chunk_) contact_work_ += a;
-  if (audit_roll)
-    for (double a : roll_loss_chunk_) contact_work_ += a;
+  if (audit_on_) {
+    if (exact) {
+      Fixed a = 0;
+      for (Fixed c : xaudit_chunk_) a += c;
+      contact_work_ += to_double(a);
+    } else {
+      for (double a : audit_chunk_) contact_work_ += a;
+    }
+  }
+  if (audit_roll) {
+    if (exact) {
+      Fixed a = 0;
+      for (Fixed c : xroll_loss_chunk_) a += c;
+      contact_work_ += to_double(a);
+    } else {
+      for (double a : roll_loss_chunk_) contact_work_ += a;
+    }
+  }
   ++steps_;
   time_ = static_cast<double>(steps_) * dt; // no drift from summing dt
   lap(times_.finish);
@@ -628,11 +688,11 @@ Diagnostics Simulation::diagnostics() const {
   const double* m = ps_.mass();
   const double* ii = ps_.inv_inertia();
   const Vec3 g = cfg_.gravity;
-  d.kinetic = fixed_order_sum<double>(n, [&](std::size_t i) {
-    return 0.5 * m[i] * norm2(v[i]) + 0.5 * norm2(w[i]) / ii[i];
-  });
-  d.gravitational = fixed_order_sum<double>(n, [&](std::size_t i) { return -m[i] * dot(g, x[i]); });
-  d.momentum = fixed_order_sum<Vec3>(n, [&](std::size_t i) { return m[i] * v[i]; });
+  const bool exact = cfg_.exact_sums;
+  d.kinetic = fixed_order_sum<double>(
+      n, [&](std::size_t i) { return 0.5 * m[i] * norm2(v[i]) + 0.5 * norm2(w[i]) / ii[i]; }, exact);
+  d.gravitational = fixed_order_sum<double>(n, [&](std::size_t i) { return -m[i] * dot(g, x[i]); }, exact);
+  d.momentum = fixed_order_sum<Vec3>(n, [&](std::size_t i) { return m[i] * v[i]; }, exact);
   // contact energies and counts, walking the lists: each spring's energy with the factor its
   // contact has in the force loop (young fragments), so the audit balances
   const double* r = ps_.radius();
@@ -649,7 +709,12 @@ Diagnostics Simulation::diagnostics() const {
   };
   struct Sums {
     double elastic = 0, max_ratio = 0;
+    Fixed xelastic = 0; // exact_sums
     std::size_t contacts = 0, wall_contacts = 0;
+    void add(double e, bool exact) {
+      if (exact) xelastic += to_fixed(e);
+      else elastic += e;
+    }
   };
   constexpr std::size_t kChunk = 4096;
   const std::size_t nc = (n + kChunk - 1) / kChunk;
@@ -666,11 +731,11 @@ Diagnostics Simulation::diagnostics() const {
         const double un = hertz_normal_energy(pp, g);
         double age = 0;
         if (young.on && young.siblings(static_cast<Index>(i), j, age))
-          s.elastic += young.spring_scale(age) * un; // no tangential spring
+          s.add(young.spring_scale(age) * un, exact); // no tangential spring
         else if (young.global_on && young.young(age = young.age(static_cast<Index>(i), j)))
-          s.elastic += young.factor(age) * (un + tangential(pp, g, shear[k]));
+          s.add(young.factor(age) * (un + tangential(pp, g, shear[k])), exact);
         else
-          s.elastic += un + tangential(pp, g, shear[k]);
+          s.add(un + tangential(pp, g, shear[k]), exact);
         s.contacts++;
         s.max_ratio = std::max(s.max_ratio, g.overlap / std::min(r[i], r[j]));
       }
@@ -687,18 +752,21 @@ Diagnostics Simulation::diagnostics() const {
         ContactGeometry g;
         sphere_wall_geometry(wall_contact_normal(we, x[i], cp, gap), gap, v[i], w[i], r[i], m[i], false, {}, {}, g);
         const PairParams& pw = pair_table_[mat[i] * nmat_ + we.material];
-        s.elastic += factor_i * (hertz_normal_energy(pw, g) + tangential(pw, g, wshear[k]));
+        s.add(factor_i * (hertz_normal_energy(pw, g) + tangential(pw, g, wshear[k])), exact);
         s.wall_contacts++;
         s.max_ratio = std::max(s.max_ratio, g.overlap / r[i]);
       }
     }
   }
+  Fixed xelastic = 0;
   for (const Sums& s : part) {
     d.elastic += s.elastic;
+    xelastic += s.xelastic;
     d.contacts += s.contacts;
     d.wall_contacts += s.wall_contacts;
     d.max_overlap_ratio = std::max(d.max_overlap_ratio, s.max_ratio);
   }
+  if (exact) d.elastic = to_double(xelastic);
   return d;
 }
 

@@ -10,6 +10,7 @@
 
 #include "rubble/contact/pair_params.hpp"
 #include "rubble/contact/rolling.hpp"
+#include "rubble/core/fixed_point.hpp"
 #include "rubble/geometry/wall.hpp"
 #include "rubble/materials/material.hpp"
 #include "rubble/neighbor/neighbor_list.hpp"
@@ -49,6 +50,13 @@ struct SimConfig {
   int sort_every = 10;               ///< spatial sort every N-th list build; 0 = never
   bool list_updates = true;          ///< particles that come or go update the lists; false: a full build
   std::size_t chunk_size = 2048;     ///< fixed force chunk (independent of thread count)
+  /// Sums that do not depend on the order of their terms (core/fixed_point.hpp): every force,
+  /// torque and energy a particle or part collects, and the diagnostics, are added in 128-bit
+  /// fixed point, and a pair on one level of the grid is owned by its lower id (not index).
+  /// Results then depend on neither the particles' numbering nor their chunks, threads or MPI
+  /// ranks, only on the particles' states and ids. Off: double sums in a fixed order, bitwise
+  /// the same for any thread count (and a little faster).
+  bool exact_sums = false;
 };
 
 /// Rayleigh time of one material at its smallest particle:
@@ -246,6 +254,11 @@ private:
   WallIndex wall_index_;
   bool wall_index_dirty_ = true;
   std::vector<Vec3> part_acc_;           ///< per (chunk, part): force, torque about the origin
+  // exact_sums: the force loop's sums in fixed point (the gather rounds them to the arrays above)
+  std::vector<FixedSums> xsums_;  ///< per particle
+  std::vector<FixedVec3> xpart_acc_;
+  std::vector<Fixed> xaudit_chunk_, xroll_loss_chunk_;
+  std::vector<std::array<Fixed, 3>> xwear_; ///< exact_sums: per wall element, the step's wear sums
   std::size_t part_stride_ = 0;          ///< Vec3 per chunk in part_acc_ (padded: no shared cache line)
   std::vector<RigidState> part_pose_;    ///< force-loop copies
   std::vector<unsigned char> part_moving_;

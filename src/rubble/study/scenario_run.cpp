@@ -114,6 +114,7 @@ void ScenarioRun::build() {
   cfg.force_dt = sc_.force_dt;
   cfg.skin = sc_.skin > 0 ? sc_.skin : default_skin(rmin);
   cfg.list_updates = sc_.list_updates;
+  cfg.exact_sums = sc_.exact_sums;
   sim_ = std::make_unique<Simulation>(sc_.materials, cfg);
   build_machine(*sim_, sc_);
   sim_->enable_energy_audit();
@@ -374,6 +375,10 @@ std::vector<FingerprintPart> ScenarioRun::fingerprint_parts() const {
   part("contact.limit_damping");
   w.put(static_cast<std::uint8_t>(sc_.list_updates));
   part("contact.list_updates");
+  if (sc_.exact_sums) { // only when on, so that checkpoints written before the key stay valid
+    w.put(static_cast<std::uint8_t>(1));
+    part("contact.exact_sums");
+  }
   w.put(sc_.domain_min);
   w.put(sc_.domain_max);
   part("domain");
