@@ -2,13 +2,13 @@ cmake_minimum_required(VERSION 3.25)
 project(rubble VERSION 0.1.0 LANGUAGES CXX)
 
 option(RUBBLE_ENABLE_OPENMP "Thread the force and integration loops with OpenMP" ON)
-option(RUBBLE_ENABLE_MPI "Domain decomposition with MPI (reserved, not implemented yet)" OFF)
+option(RUBBLE_ENABLE_MPI "Domain decomposition with MPI (on when MPI is found; OFF for a serial build)" ON)
 option(RUBBLE_ENABLE_CUDA "CUDA backend (reserved, not implemented yet)" OFF)
 option(RUBBLE_ENABLE_PYTHON "pybind11 module (reserved, not implemented yet)" OFF)
 option(RUBBLE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RUBBLE_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 
-foreach(opt MPI CUDA PYTHON)
+foreach(opt CUDA PYTHON)
   if(RUBBLE_ENABLE_${opt})
     message(FATAL_ERROR "RUBBLE_ENABLE_${opt} is reserved for a later release and cannot be enabled yet")
   endif()
@@ -46,6 +46,20 @@ find_package(NLopt CONFIG REQUIRED) # libnlopt-dev: the optimisers of `rubble ca
 if(RUBBLE_ENABLE_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
+# MPI (libopenmpi-dev): ON by default, and used when found. When it is not found the build
+# goes on without it (a warning, not an error): the cache keeps ON, so installing MPI and
+# configuring again turns it on; a normal variable shadows the option for this configuration.
+# The C++ bindings (deprecated since MPI 2.2) are skipped; rubble uses the C API.
+if(RUBBLE_ENABLE_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(WARNING "RUBBLE_ENABLE_MPI is ON but no MPI was found (install libopenmpi-dev "
+      "openmpi-bin): building without MPI")
+    set(RUBBLE_ENABLE_MPI OFF)
+  endif()
+endif()
+message(STATUS "rubble: MPI ${RUBBLE_ENABLE_MPI}")
 
 add_subdirectory(src)
 add_subdirectory(apps/rubble)

@@ -8,6 +8,7 @@ pkgs=(
   libfmt-dev libspdlog-dev libcli11-dev libyaml-cpp-dev
   zlib1g-dev librandom123-dev libboost-math-dev
   nlohmann-json3-dev libtinyobjloader-dev libnlopt-dev
+  libopenmpi-dev openmpi-bin
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-vtk9
 )

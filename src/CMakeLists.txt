@@ -48,3 +48,9 @@ else()
   # the pragmas stay in the code; without OpenMP they are ignored
   target_compile_options(rubble_core PRIVATE -Wno-unknown-pragmas)
 endif()
+if(RUBBLE_ENABLE_MPI)
+  # everything that links rubble_core sees RUBBLE_HAVE_MPI and MPI's headers; code that
+  # calls MPI does so under #ifdef RUBBLE_HAVE_MPI (the build without MPI keeps working)
+  target_link_libraries(rubble_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(rubble_core PUBLIC RUBBLE_HAVE_MPI=1)
+endif()
