@@ -9,6 +9,7 @@ add_executable(rubble_unit_tests
   test_motion.cpp
   test_quadratic_fit.cpp
   test_thread_governor.cpp
+  test_parallel.cpp
   ../test_environment.cpp
 )
 target_include_directories(rubble_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
