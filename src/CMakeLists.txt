@@ -34,6 +34,7 @@ add_library(rubble_core STATIC
   rubble/geometry/generator_table.cpp
   rubble/geometry/mass_properties.cpp
   rubble/parallel/comm.cpp
+  rubble/parallel/rcb.cpp
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(rubble_core PUBLIC fmt::fmt yaml-cpp Boost::headers PRIVATE ZLIB::ZLIB
