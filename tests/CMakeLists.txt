@@ -1,6 +1,7 @@
 # Test suite. Two executables, one per label:
 #   rubble_unit_tests          (ctest label "unit")          - tests/unit
 #   rubble_verification_tests  (ctest label "verification")  - tests/verification
+# and, in a build with MPI, test_mpi_parallel under mpiexec (label "mpi") - tests/mpi.
 # Every GoogleTest case becomes one ctest test (gtest_discover_tests), so `ctest -j2`
 # spreads them over the cores. Both executables start every test at one OpenMP thread
 # (test_environment.cpp), so two tests running side by side do not oversubscribe a 2-core CI
@@ -24,3 +25,6 @@ set(RUBBLE_TEST_ENV "OMP_WAIT_POLICY=PASSIVE")
 add_subdirectory(unit)
 add_subdirectory(verification)
 add_subdirectory(regression)
+if(RUBBLE_ENABLE_MPI)
+  add_subdirectory(mpi)
+endif()
