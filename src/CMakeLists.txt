@@ -33,6 +33,8 @@ add_library(rubble_core STATIC
   rubble/geometry/generators.cpp
   rubble/geometry/generator_table.cpp
   rubble/geometry/mass_properties.cpp
+  rubble/parallel/comm.cpp
+  rubble/parallel/rcb.cpp
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(rubble_core PUBLIC fmt::fmt yaml-cpp Boost::headers PRIVATE ZLIB::ZLIB
@@ -47,4 +49,10 @@ if(RUBBLE_ENABLE_OPENMP)
 else()
   # the pragmas stay in the code; without OpenMP they are ignored
   target_compile_options(rubble_core PRIVATE -Wno-unknown-pragmas)
+endif()
+if(RUBBLE_ENABLE_MPI)
+  # everything that links rubble_core sees RUBBLE_HAVE_MPI and MPI's headers; code that
+  # calls MPI does so under #ifdef RUBBLE_HAVE_MPI (the build without MPI keeps working)
+  target_link_libraries(rubble_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(rubble_core PUBLIC RUBBLE_HAVE_MPI=1)
 endif()
