@@ -59,7 +59,8 @@ public:
 
   /// The RCB of all ranks' points into `parts` parts; a collective of `comm` (every rank
   /// passes the same `parts`). `local_weights` are this rank's weights, one per point, finite
-  /// and >= 0, or empty for weight 1 each. Weights below 2^-52 of the largest count as zero.
+  /// and >= 0, or empty for weight 1 each. Weights are rounded to integers with the largest
+  /// one in [2^40, 2^41), so those below 2^-42 of it count as zero.
   /// Throws DecompositionError (on every rank alike) when the points cannot be split into
   /// `parts` parts each holding at least one point, InputError for bad points or weights.
   static Decomposition build(std::span<const Vec3> local_points,
