@@ -6,6 +6,7 @@ add_library(rubble_core STATIC
   rubble/neighbor/neighbor_list.cpp
   rubble/sim/simulation.cpp
   rubble/sim/forces.cpp
+  rubble/sim/distributed.cpp
   rubble/io/xyz_reader.cpp
   rubble/io/progress.cpp
   rubble/io/vtk_writer.cpp

@@ -16,6 +16,7 @@
 #include "rubble/geometry/stl.hpp"
 #include "rubble/io/atomic_file.hpp"
 #include "rubble/io/xyz_reader.hpp"
+#include "rubble/parallel/comm.hpp"
 #include "rubble/sim/simulation.hpp"
 
 namespace rubble::app {
@@ -90,14 +91,14 @@ Box add_drum(Simulation& sim, const BenchOptions& o, std::string& mesh_path) {
 std::string drum_state(const Simulation& sim, const Box& mesh) {
   const double radius = std::max({-mesh.first.x, mesh.second.x, -mesh.first.z, mesh.second.z});
   const Part& d = sim.parts()[1];
-  const auto& ps = sim.particles();
-  const std::size_t n = ps.size();
+  const auto all = sim.gather_particles(); // every rank's, by id (MPI)
+  const std::size_t n = all.size();
   double mass = 0, rmax = 0, ymin = 1e300, ymax = -1e300;
   Vec3 mx{};
   std::size_t outside = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 x = ps.x()[i];
-    const double m = ps.mass()[i];
+    const Vec3 x = all[i].x;
+    const double m = all[i].m;
     mass += m;
     mx += m * x;
     const double r = std::hypot(x.x, x.z);
@@ -122,54 +123,85 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
               const std::string& setting, const std::function<std::string(const Simulation&)>& state) {
   const int warmup = o.warmup >= 0 ? o.warmup : (o.kind == "drum" ? 0 : 10);
   sim.run(static_cast<std::size_t>(warmup));
+  Comm::world().barrier(); // the ranks start the timed steps together
   const std::size_t builds0 = sim.neighbors().stats().builds, wall_builds0 = sim.neighbors().stats().wall_builds;
   std::function<void(std::size_t)> progress;
-  if (state && o.every > 0) progress = [&](std::size_t) { fmt::print("{}", state(sim)); std::fflush(stdout); };
+  const bool root = Comm::world().root(); // MPI: rank 0 reports
+  auto say = [root](const std::string& s) {
+    if (!root) return;
+    fmt::print("{}", s);
+    std::fflush(stdout);
+  };
+  if (state && o.every > 0) progress = [&](std::size_t) { say(state(sim)); };
   sim.time_phases(true);
   const auto t0 = std::chrono::steady_clock::now();
   sim.run(static_cast<std::size_t>(o.steps), progress, static_cast<std::size_t>(std::max(o.every, 0)));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Simulation::StepTimes ph = sim.step_times();
   sim.time_phases(false);
-  const auto n = static_cast<double>(sim.particles().size());
+  const auto n = static_cast<double>(sim.total_particles());
+  const auto n_local = static_cast<double>(sim.owned());
   const auto dg = sim.diagnostics();
   const auto& st = sim.neighbors().stats();
-  fmt::print("# {}: {} particles, {}rolling {}, {} untimed steps, {} grid levels, {:.2f} list pairs, {:.3f} wall "
-             "list pairs and {:.2f} contacts per particle, {} list builds and {} wall-list rebuilds in the timed steps\n",
-             o.file, sim.particles().size(), setting, o.rolling, warmup, st.levels,
-             static_cast<double>(st.pairs) / n, static_cast<double>(st.wall_pairs) / n,
-             2.0 * static_cast<double>(dg.contacts) / n + static_cast<double>(dg.wall_contacts) / n,
-             st.builds - builds0, st.wall_builds - wall_builds0);
-  if (state && o.every <= 0) fmt::print("{}", state(sim));
+  say(fmt::format("# {}: {} particles, {}rolling {}, {} untimed steps, {} grid levels, {:.2f} list pairs, {:.3f} wall "
+                  "list pairs and {:.2f} contacts per particle, {} list builds and {} wall-list rebuilds in the timed "
+                  "steps\n",
+                  o.file, sim.total_particles(), setting, o.rolling, warmup, st.levels,
+                  static_cast<double>(st.pairs) / n_local, static_cast<double>(st.wall_pairs) / n_local,
+                  2.0 * static_cast<double>(dg.contacts) / n + static_cast<double>(dg.wall_contacts) / n,
+                  st.builds - builds0, st.wall_builds - wall_builds0));
+  if (state && o.every <= 0) say(state(sim));
+  if (sim.distributed()) {
+    const auto& cs = sim.comm_stats();
+    const double s = static_cast<double>(std::max<std::size_t>(ph.steps, 1));
+    say(fmt::format("# MPI: {} ranks; rank 0 owns {} particles and holds {} ghosts; since the start it sent {:.1f} kB "
+                    "a step (ghost updates {:.1f} kB, ghosts at builds and migrants {:.1f} kB) and spent {:.3f} ms a "
+                    "step in exchanges ({} migrants received, {} rebalances)\n",
+                    Comm::world().size(), sim.owned(), cs.ghosts,
+                    1e-3 * static_cast<double>(cs.update_bytes + cs.ghost_bytes + cs.migrated_bytes) / s,
+                    1e-3 * static_cast<double>(cs.update_bytes) / s,
+                    1e-3 * static_cast<double>(cs.ghost_bytes + cs.migrated_bytes) / s, 1e3 * cs.exchange_seconds / s,
+                    cs.migrated, cs.rebalances));
+  }
   // per phase: ms a step and ns a particle-step; the force loop split by evaluating pairs and
   // walls alone (5 evaluations each, springs not advanced)
   {
     const double s = static_cast<double>(std::max<std::size_t>(ph.steps, 1));
     auto cell = [&](const char* name, double t) {
-      return fmt::format("{} {:.3f} ms ({:.1f} ns/PS, {:.1f} %)", name, 1e3 * t / s, 1e9 * t / (s * n), 100 * t / wall);
+      return fmt::format("{} {:.3f} ms ({:.1f} ns/PS, {:.1f} %)", name, 1e3 * t / s, 1e9 * t / (s * n_local),
+                         100 * t / wall);
     };
     constexpr int kReps = 5;
     const auto [tp, tw] = sim.time_force_parts(kReps);
-    fmt::print("# phases per step: {}; {}; {}; {} [pairs {:.3f} ms, walls {:.3f} ms alone]; {}; {}; {}\n",
-               cell("drift", ph.drift), cell("parts", ph.parts), cell("lists", ph.lists), cell("forces", ph.forces),
-               1e3 * tp / kReps, 1e3 * tw / kReps, cell("gather+kick", ph.gather), cell("reductions+parts", ph.finish),
-               cell("hook", ph.hook));
+    say(fmt::format("# phases per step{}: {}; {}; {}; {} [pairs {:.3f} ms, walls {:.3f} ms alone]; {}; {}; {}\n",
+                    sim.distributed() ? " (rank 0)" : "", cell("drift", ph.drift), cell("parts", ph.parts),
+                    cell("lists", ph.lists), cell("forces", ph.forces), 1e3 * tp / kReps, 1e3 * tw / kReps,
+                    cell("gather+kick", ph.gather), cell("reductions+parts", ph.finish), cell("hook", ph.hook)));
   }
-  fmt::print("# memory: {:.0f} bytes/particle in arrays ({:.0f} particles, {:.0f} lists), peak RSS {:.1f} MiB ({:.0f} bytes/particle above start-up)\n",
-             static_cast<double>(sim.bytes()) / n, static_cast<double>(sim.particles().bytes()) / n,
-             static_cast<double>(sim.neighbors().bytes()) / n, peak_rss_bytes() / (1 << 20), (peak_rss_bytes() - rss0) / n);
+  say(fmt::format("# memory: {:.0f} bytes/particle in arrays ({:.0f} particles, {:.0f} lists), peak RSS {:.1f} MiB "
+                  "({:.0f} bytes/particle above start-up)\n",
+                  static_cast<double>(sim.bytes()) / n_local, static_cast<double>(sim.particles().bytes()) / n_local,
+                  static_cast<double>(sim.neighbors().bytes()) / n_local, peak_rss_bytes() / (1 << 20),
+                  (peak_rss_bytes() - rss0) / n_local));
   if (!o.write.empty()) {
+    // by id when distributed (every rank's particles, gathered); else in store order
     const auto [lo, hi] = box;
     std::string text = fmt::format("# id x y z radius (SI, metres); box {} {} {} {} {} {}; written by rubble bench {} "
                                    "after {} steps\n", lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, o.kind, sim.steps());
-    const auto& ps = sim.particles();
-    for (std::size_t i = 0; i < ps.size(); ++i)
-      text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", ps.id()[i], ps.x()[i].x, ps.x()[i].y, ps.x()[i].z,
-                          ps.radius()[i]);
-    write_file_atomic(o.write, text); // no half-written file on failure
+    if (sim.distributed()) {
+      for (const auto& p : sim.gather_particles())
+        text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id, p.x.x, p.x.y, p.x.z, p.r);
+    } else {
+      const auto& ps = sim.particles();
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", ps.id()[i], ps.x()[i].x, ps.x()[i].y,
+                            ps.x()[i].z, ps.radius()[i]);
+    }
+    if (root) write_file_atomic(o.write, text); // no half-written file on failure
   }
-  fmt::print("rubble {} N={} threads={} steps={} wall_s={:.3f} PS/s={:.4g}\n", o.kind, sim.particles().size(),
-             threads, o.steps, wall, n * o.steps / wall);
+  say(fmt::format("rubble {} N={} {}threads={} steps={} wall_s={:.3f} PS/s={:.4g}\n", o.kind, sim.total_particles(),
+                  sim.distributed() ? fmt::format("ranks={} ", Comm::world().size()) : std::string(), threads, o.steps,
+                  wall, n * o.steps / wall));
   return 0;
 }
 
@@ -192,6 +224,9 @@ int run_bench(const BenchOptions& o) {
   Simulation sim(std::move(mats), cfg);
   std::optional<Box> file_box;
   load_xyz(sim, o.file, "bench", &file_box);
+  // under an MPI launcher (mpirun -np R, R = 1 included): the domain split over the ranks, with
+  // exact sums, so that the final state is bitwise the same for every R
+  if (Comm::mpi_active()) sim.distribute(Comm::world());
   Box box;
   std::string setting;
   std::function<std::string(const Simulation&)> state;

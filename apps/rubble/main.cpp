@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "rubble/core/error.hpp"
 #include "rubble/materials/material.hpp"
+#include "rubble/parallel/comm.hpp"
 #include "rubble/sim/simulation.hpp"
 
 #ifdef RUBBLE_HAVE_OPENMP
@@ -85,6 +86,8 @@ int list_materials() {
 } // namespace
 
 int main(int argc, char** argv) {
+  // MPI when a launcher started the program (mpirun -np R): ends with main
+  rubble::MpiSession mpi(argc, argv);
   // Big arrays (particle fields, lists) always come from mmap, so memory freed by a list
   // build or a sort goes back to the system at once; glibc's default threshold grows after
   // the first large free and then keeps such blocks on the heap, raising the peak RSS.

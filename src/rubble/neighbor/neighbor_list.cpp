@@ -138,6 +138,11 @@ Index level_for(double r, double rmin, int nlev) {
   return static_cast<Index>(std::clamp(L, 0, nlev - 1));
 }
 
+/// Levels for radii from rmin to rmax.
+int levels_for(double rmin, double rmax) {
+  return std::min(kMaxLevels, 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12)));
+}
+
 /// The levels of radii (the level of every particle in `level_of`), their cell edges
 /// (2 rmax + skin) and their share of the bucket table, for the particles [0, n) at
 /// positions x; the level base from the smallest radius, or `base` where it is set.
@@ -160,7 +165,7 @@ Grid make_levels(const ParticleStore& ps, const Vec3* x, std::size_t n, double s
     rmin = base.rmin;
     g.nlev = static_cast<int>(base.nlev);
   } else if (rmax > 0) {
-    g.nlev = std::min(kMaxLevels, 1 + static_cast<int>(std::floor(std::log2(rmax / rmin) + 1e-12)));
+    g.nlev = levels_for(rmin, rmax);
   }
   g.rmin = rmax > 0 || base.rmin > 0 ? rmin : 0.0;
   level_of.assign(n, 0);
@@ -208,7 +213,7 @@ void sort_into_buckets(const ParticleStore& ps, const Vec3* x, std::size_t n, co
 /// Appends to `out` the partners j of particle i within r_i + r_j + skin: every j on a
 /// higher level, and on i's own level those with j > i (`by_id`: id_j > id_i), each pair once,
 /// unsorted.
-void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, double skin, bool by_id,
+void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, double skin, bool by_id, std::size_t owned,
                      const std::vector<Index>& level_of, const std::vector<Index>& cell_start,
                      const std::vector<Index>& cell_items, std::vector<Index>& out) {
   const Vec3* x = ps.x();
@@ -245,6 +250,7 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
       for (Index s = cell_start[bl[q]]; s < cell_start[bl[q] + 1]; ++s) {
         const Index j = cell_items[s];
         if (L == Li && (by_id ? id[j] <= idi : j <= i)) continue;
+        if (i >= owned && j >= owned) continue; // two ghosts: another rank's pair
         const double cut = ri + r[j] + skin;
         if (norm2(x[j] - xi) < cut * cut) out.push_back(j);
       }
@@ -282,12 +288,12 @@ void NeighborList::find_pairs(const ParticleStore& ps, std::span<const WallEleme
     for (std::size_t i = blk * kBlock; i < i_end; ++i) {
       if (ps.removed(static_cast<Index>(i))) continue;
       const std::size_t first = out.size();
-      pair_candidates(i, ps, g, skin, cfg_.owner_by_id, level_of_, cell_start_, cell_items_, out);
+      pair_candidates(i, ps, g, skin, cfg_.owner_by_id, owned_, level_of_, cell_start_, cell_items_, out);
       std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
       out.erase(std::unique(out.begin() + static_cast<std::ptrdiff_t>(first), out.end()), out.end());
       begin_[i + 1] = static_cast<Index>(out.size() - first);
       const std::size_t wfirst = wout.size();
-      find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, scratch, wout);
+      if (i < owned_) find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, scratch, wout);
       wbegin_[i + 1] = static_cast<Index>(wout.size() - wfirst);
     }
   }
@@ -363,7 +369,7 @@ void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallEl
     std::vector<Index> scratch;
     for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
       const std::size_t first = wout.size();
-      find_walls(x[i], r[i], norm(x[i] - x0_[i]), walls, index, scratch, wout);
+      if (i < owned_) find_walls(x[i], r[i], norm(x[i] - x0_[i]), walls, index, scratch, wout);
       wbegin_[i + 1] = static_cast<Index>(wout.size() - first);
     }
   }
@@ -743,6 +749,53 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
         found = true;
       }
     if (!found) throw std::runtime_error("checkpoint wall history is not in the rebuilt list");
+  }
+}
+
+LevelBase LevelBase::of_radii(double rmin, double rmax) {
+  return {rmin, static_cast<std::uint32_t>(levels_for(rmin, rmax))};
+}
+
+std::uint32_t LevelBase::level(double r) const { return level_for(r, rmin, static_cast<int>(nlev)); }
+
+void NeighborList::import_history(const ParticleStore& ps, const std::vector<PairHistory>& pairs,
+                                  const std::vector<WallHistory>& walls) {
+  if (pairs.empty() && walls.empty()) return;
+  const std::size_t n = ps.size();
+  const ParticleId* id = ps.id();
+  std::vector<std::pair<ParticleId, Index>> by_id(n);
+  for (std::size_t i = 0; i < n; ++i) by_id[i] = {id[i], static_cast<Index>(i)};
+  std::sort(by_id.begin(), by_id.end());
+  auto index_of = [&](ParticleId q) -> Index {
+    auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, Index>{q, 0});
+    return (it != by_id.end() && it->first == q) ? it->second : kNone;
+  };
+  const bool epsd = !roll_.empty();
+  for (const auto& h : pairs) {
+    const Index i = index_of(h.owner), j = index_of(h.partner);
+    if (i == kNone || j == kNone) continue;
+    double sign = 1.0;
+    Index k = find_sorted(&partner_[begin_[i]], &partner_[begin_[i + 1]], j);
+    if (k != kNone) k += begin_[i];
+    else {
+      k = find_sorted(&partner_[begin_[j]], &partner_[begin_[j + 1]], i);
+      if (k == kNone) continue;
+      k += begin_[j];
+      sign = -1.0;
+    }
+    shear_[k] = sign * h.shear;
+    if (epsd) roll_[k] = sign * h.rolling;
+  }
+  const bool wepsd = !wroll_.empty();
+  for (const auto& h : walls) {
+    const Index i = index_of(h.particle);
+    if (i == kNone) continue;
+    for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k)
+      if (wid_[k] == h.element) {
+        wshear_[k] = h.shear;
+        if (wepsd) wroll_[k] = h.rolling;
+        break;
+      }
   }
 }
 

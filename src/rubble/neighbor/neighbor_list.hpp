@@ -72,6 +72,11 @@ struct NeighborStats {
 struct LevelBase {
   double rmin = 0; ///< 0: not set (a build takes the smallest radius)
   std::uint32_t nlev = 0;
+  /// The levels a build gives particles with radii in [rmin, rmax] (rmax > 0): what MPI ranks
+  /// agree on from the global smallest and largest radius.
+  static LevelBase of_radii(double rmin, double rmax);
+  /// The level of radius r.
+  [[nodiscard]] std::uint32_t level(double r) const;
 };
 
 class NeighborList {
@@ -174,6 +179,16 @@ public:
 
   [[nodiscard]] const NeighborStats& stats() const { return stats_; }
   [[nodiscard]] const NeighborConfig& config() const { return cfg_; }
+  /// MPI ranks: the particles from index `n` on are ghosts (copies of other ranks' particles).
+  /// The next builds list no pair of two ghosts and give ghosts no wall candidates, so that
+  /// every contact is evaluated for a particle this rank owns. Default: none are ghosts.
+  void set_owned(std::size_t n) { owned_ = n; }
+  /// Sets the history of every listed pair and wall contact named in `pairs` / `walls` (by
+  /// ids, as export_history() writes them; a pair stored the other way round takes the vectors
+  /// with the sign flipped), after a build: the histories that came with particles from other
+  /// ranks. Entries whose contact is not listed are skipped (the pair separated beyond the skin).
+  void import_history(const ParticleStore& ps, const std::vector<PairHistory>& pairs,
+                      const std::vector<WallHistory>& walls);
   /// Bytes held by all arrays (capacity).
   [[nodiscard]] std::size_t bytes() const;
 
@@ -227,6 +242,7 @@ private:
   void build_cross_slots();
 
   NeighborConfig cfg_;
+  std::size_t owned_ = ~std::size_t{0}; ///< particles [owned_, n) are ghosts (set_owned)
   NeighborStats stats_;
   std::vector<Index> begin_, partner_;
   std::vector<Vec3> shear_, roll_;

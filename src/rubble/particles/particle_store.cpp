@@ -1,7 +1,9 @@
 #include "rubble/particles/particle_store.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -104,6 +106,61 @@ void ParticleStore::permute(std::span<const Index> perm) {
   apply_perm(removed_, perm, tr);
   n_removed_ = 0;
   for (auto c : removed_) n_removed_ += c;
+}
+
+namespace {
+template <class T> void put_bytes(std::vector<std::byte>& out, const T& v) {
+  const auto* p = reinterpret_cast<const std::byte*>(&v);
+  out.insert(out.end(), p, p + sizeof(T));
+}
+template <class T> T get_bytes(std::span<const std::byte> in, std::size_t& offset) {
+  if (offset + sizeof(T) > in.size()) throw std::runtime_error("particle bytes end early (a rank sent fewer than it said)");
+  T v;
+  std::memcpy(&v, in.data() + offset, sizeof(T));
+  offset += sizeof(T);
+  return v;
+}
+} // namespace
+
+std::size_t ParticleStore::packed_bytes() const {
+  return 5 * sizeof(Vec3) + 4 * sizeof(double) + sizeof(MaterialId) + sizeof(ParticleId) +
+         state_.size() * sizeof(double) + id_state_.size() * sizeof(ParticleId);
+}
+
+void ParticleStore::pack(Index i, std::vector<std::byte>& out) const {
+  put_bytes(out, x_[i]);
+  put_bytes(out, v_[i]);
+  put_bytes(out, w_[i]);
+  put_bytes(out, f_[i]);
+  put_bytes(out, t_[i]);
+  put_bytes(out, r_[i]);
+  put_bytes(out, m_[i]);
+  put_bytes(out, inv_m_[i]);
+  put_bytes(out, inv_i_[i]);
+  put_bytes(out, mat_[i]);
+  put_bytes(out, id_[i]);
+  for (const auto& s : state_) put_bytes(out, s[i]);
+  for (const auto& s : id_state_) put_bytes(out, s[i]);
+}
+
+Index ParticleStore::unpack(std::span<const std::byte> in, std::size_t& offset) {
+  x_.push_back(get_bytes<Vec3>(in, offset));
+  v_.push_back(get_bytes<Vec3>(in, offset));
+  w_.push_back(get_bytes<Vec3>(in, offset));
+  f_.push_back(get_bytes<Vec3>(in, offset));
+  t_.push_back(get_bytes<Vec3>(in, offset));
+  r_.push_back(get_bytes<double>(in, offset));
+  m_.push_back(get_bytes<double>(in, offset));
+  inv_m_.push_back(get_bytes<double>(in, offset));
+  inv_i_.push_back(get_bytes<double>(in, offset));
+  mat_.push_back(get_bytes<MaterialId>(in, offset));
+  const auto pid = get_bytes<ParticleId>(in, offset);
+  id_.push_back(pid);
+  removed_.push_back(0);
+  for (auto& s : state_) s.push_back(get_bytes<double>(in, offset));
+  for (auto& s : id_state_) s.push_back(get_bytes<ParticleId>(in, offset));
+  if (pid >= next_id_) next_id_ = pid + 1;
+  return static_cast<Index>(id_.size() - 1);
 }
 
 std::size_t ParticleStore::add_state_field(const std::string& name, double fill) {

@@ -44,6 +44,15 @@ public:
   std::size_t compact();
   /// Reorders all arrays by the permutation: new index k holds old index perm[k].
   void permute(std::span<const Index> perm);
+  /// Appends every field of particle i (forces and state fields included) to `out` as bytes:
+  /// a particle that moves to another MPI rank, or a copy of it there (a ghost).
+  void pack(Index i, std::vector<std::byte>& out) const;
+  /// Bytes that pack() writes for one particle of this store.
+  [[nodiscard]] std::size_t packed_bytes() const;
+  /// Appends a particle from bytes that pack() wrote on a store with the same fields, from
+  /// `offset` on (advanced past it); returns its index. The id is not checked for uniqueness:
+  /// the bytes come from another rank of this run, whose particles are disjoint.
+  Index unpack(std::span<const std::byte> in, std::size_t& offset);
   /// Number of model-state slots (doubles per particle) reserved for sub-models such as
   /// breakage (fracture energy, damage, ...). Existing particles get `fill`.
   std::size_t add_state_field(const std::string& name, double fill = 0.0);

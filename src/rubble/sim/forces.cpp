@@ -146,6 +146,7 @@ struct Observers {
 /// Everything, as compute_forces gathers it.
 struct ForceContext {
   std::size_t n = 0, chunk_size = 0, chunks = 0;
+  std::size_t owned = 0; ///< MPI: particles [owned, n) are ghosts, whose contacts the audit leaves to their rank
   Bodies bodies{};
   PairList pairs{};
   WallList walls{};
@@ -592,6 +593,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   const YoungFragments young = c.young;
   const LoopFlags flags = c.flags;
   const std::size_t n = c.n, ch = c.chunk_size, nc = c.chunks;
+  const std::size_t owned = c.owned;
   PairTile t; // this thread's
   ApartPairs apart;
   const EvalTile eval = eval_tile_for<Law, Energy>(step.advance, young.on);
@@ -621,7 +623,9 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       }
       int l = 0;
       for (int q = 0; q < t.np; ++q) {
-        for (; l < t.pend[q]; ++l) apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, flags.audit, audit, acc);
+        // a pair stored at a ghost (MPI) is in its own rank's audit
+        const bool audit_on = flags.audit && t.pi[q] < owned;
+        for (; l < t.pend[q]; ++l) apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, audit_on, audit, acc);
         if (!t.pdone[q]) continue;
         const Index i = t.pi[q];
         if (flags.walls)
@@ -685,6 +689,7 @@ YoungFragments Simulation::young_fragments() const {
 void Simulation::compute_forces(bool advance, ForceParts which) {
   ForceContext c;
   c.n = ps_.size();
+  c.owned = owned();
   c.chunk_size = nl_.chunk_size();
   c.chunks = nl_.num_chunks();
   c.bodies = {ps_.x(), ps_.v(), ps_.w(), ps_.radius(), ps_.mass(), ps_.material()};

@@ -235,16 +235,24 @@ void Simulation::finish_parts_step(bool advance) {
   const std::size_t np = parts_.size();
   const std::size_t nc = nl_.num_chunks();
   const double dt = cfg_.dt;
+  // exact sums: each part's force and torque over the chunks, then over the MPI ranks
+  std::vector<Fixed> xs;
+  if (cfg_.exact_sums) {
+    xs.assign(6 * np, 0);
+    for (std::size_t k = 0; k < np; ++k)
+      for (std::size_t c = 0; c < nc; ++c) {
+        const FixedVec3& a = xpart_acc_[c * part_stride_ + 2 * k];
+        const FixedVec3& b = xpart_acc_[c * part_stride_ + 2 * k + 1];
+        xs[6 * k] += a.x, xs[6 * k + 1] += a.y, xs[6 * k + 2] += a.z;
+        xs[6 * k + 3] += b.x, xs[6 * k + 4] += b.y, xs[6 * k + 5] += b.z;
+      }
+    reduce_exact(xs);
+  }
   for (std::size_t k = 0; k < np; ++k) {
     Vec3 f{}, t{};
     if (cfg_.exact_sums) {
-      FixedVec3 xf, xt;
-      for (std::size_t c = 0; c < nc; ++c) {
-        xf += xpart_acc_[c * part_stride_ + 2 * k];
-        xt += xpart_acc_[c * part_stride_ + 2 * k + 1];
-      }
-      f = to_double(xf);
-      t = to_double(xt);
+      f = to_double(FixedVec3{xs[6 * k], xs[6 * k + 1], xs[6 * k + 2]});
+      t = to_double(FixedVec3{xs[6 * k + 3], xs[6 * k + 4], xs[6 * k + 5]});
     } else {
       for (std::size_t c = 0; c < nc; ++c) {
         f += part_acc_[c * part_stride_ + 2 * k];
@@ -296,6 +304,7 @@ void Simulation::finish_parts_step(bool advance) {
       xwear_.assign(walls_.size(), {});
       for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k)
         for (int q = 0; q < 3; ++q) xwear_[we[k]][q] += to_fixed(wear_slot_[3 * k + q]);
+      if (distributed()) reduce_exact(std::span<Fixed>(xwear_.front().data(), 3 * xwear_.size()));
       for (std::size_t e = 0; e < walls_.size(); ++e) {
         const auto& s = xwear_[e];
         if (s[0] == 0 && s[1] == 0 && s[2] == 0) continue;

@@ -18,7 +18,10 @@ namespace {
 
 /// Sum over i in [0, n) of term(i), in fixed chunks so the result does not depend on the
 /// thread count.
-template <class T, class F> T fixed_order_sum(std::size_t n, F term, bool exact) {
+/// With `exact`, in fixed point, and `reduce` (the sum over MPI ranks) applied to it before it
+/// is rounded.
+template <class T, class F, class Reduce>
+T fixed_order_sum(std::size_t n, F term, bool exact, Reduce reduce) {
   constexpr std::size_t kChunk = 4096;
   const std::size_t nc = (n + kChunk - 1) / kChunk;
   if (exact) { // in fixed point: the same bits in any order (exact_sums)
@@ -32,6 +35,13 @@ template <class T, class F> T fixed_order_sum(std::size_t n, F term, bool exact)
     }
     X s{};
     for (const X& p : part) s += p;
+    if constexpr (std::is_same_v<X, FixedVec3>) {
+      Fixed a[3] = {s.x, s.y, s.z};
+      reduce(std::span<Fixed>(a, 3));
+      s = {a[0], a[1], a[2]};
+    } else {
+      reduce(std::span<Fixed>(&s, 1));
+    }
     return to_double(s);
   }
   std::vector<T> part(nc, T{});
@@ -281,6 +291,7 @@ void Simulation::setup() {
         "time step {:.4g} s exceeds {:.0f} % of the smallest Rayleigh time {:.4g} s ({} at its smallest "
         "radius); the largest allowed step is {:.4g} s. Lower the step or force it.",
         cfg_.dt, 100 * cfg_.max_rayleigh_fraction, tmin, which, cfg_.max_rayleigh_fraction * tmin));
+  if (dom_) distribute_initial(); // each rank keeps its own particles
   nl_ = NeighborList(neighbor_config());
   structure_changed_ = true;
   to_last_build_.clear();
@@ -359,6 +370,10 @@ void Simulation::spatial_sort() {
 }
 
 void Simulation::rebuild_lists() {
+  // MPI: the ghosts go and the particles that left this rank's region are sent to their owner
+  // (marked removed here, compacted below); those that came are appended after the compaction,
+  // the ghosts after the sort
+  if (dom_) migrate_out();
   if (ps_.removed_count() > 0) {
     std::vector<Index> keep;
     keep.reserve(ps_.size());
@@ -367,11 +382,19 @@ void Simulation::rebuild_lists() {
     apply_permutation(keep);
     ps_.compact(); // clears the (now empty) removal marks
   }
+  if (dom_) migrate_in();
   const std::size_t builds = nl_.stats().builds;
   if (cfg_.sort_every > 0 && builds % static_cast<std::size_t>(cfg_.sort_every) == 0) spatial_sort();
   if (structure_changed_) rebuild_pair_table(); // new particles may bring new material pairs
   ensure_wall_index();
-  nl_.build(ps_, walls_, wall_index_, to_last_build_);
+  LevelBase base{};
+  if (dom_) { // every rank on the same levels of radii: a pair's owner is the same everywhere
+    base = global_level_base();
+    add_ghosts(base);
+    nl_.set_owned(owned());
+  }
+  nl_.build(ps_, walls_, wall_index_, to_last_build_, base);
+  if (dom_) import_migrant_history();
   mark_parts_built();
   to_last_build_.clear();
   structure_changed_ = false;
@@ -416,7 +439,7 @@ void Simulation::step() {
   };
   if (structure_changed_) refresh_lists(); // particles added or removed between steps
   lap(times_.lists);
-  const std::size_t n = ps_.size();
+  const std::size_t n = owned(); // MPI: ghosts move with their owner's updates
   const double dt = cfg_.dt, hdt = 0.5 * dt;
   const Vec3 g = cfg_.gravity;
   Vec3* x = ps_.x();
@@ -429,7 +452,7 @@ void Simulation::step() {
 
   // 1. half kick and drift (velocity Verlet), tracking displacement since the list build
   const Vec3* x0 = nl_.reference_positions();
-  const bool have_ref = nl_.num_particles() == n;
+  const bool have_ref = nl_.num_particles() == ps_.size();
   double disp2 = 0;
   // dynamic, as the second kick below and the force loop: a static split leaves a thread
   // waiting for one that another process descheduled (issue 11: on bed_10k with two busy
@@ -448,18 +471,22 @@ void Simulation::step() {
   move_parts(static_cast<double>(steps_ + 1) * dt);
   lap(times_.parts);
   // 3. neighbour lists when a particle moved more than half the skin, or particles came/went;
-  //    wall lists alone when a machine part moved more than half the skin
+  //    wall lists alone when a machine part moved more than half the skin (MPI: on any rank,
+  //    and the ghosts' new positions and velocities otherwise)
+  if (dom_) disp2 = reduce_max(disp2);
   if (!have_ref || nl_.moved2_beyond_skin(disp2)) rebuild_lists();
-  else if (any_moving_ && nl_.moved_beyond_skin(part_displacement())) {
-    nl_.rebuild_walls(ps_, walls_, wall_index_);
-    mark_parts_built();
+  else {
+    if (dom_) update_ghosts();
+    if (any_moving_ && nl_.moved_beyond_skin(part_displacement())) {
+      nl_.rebuild_walls(ps_, walls_, wall_index_);
+      mark_parts_built();
+    }
   }
   lap(times_.lists);
   // 4. contact forces
   compute_forces();
   lap(times_.forces);
   // 5. cross-chunk sums in slot order, then the second half kick
-  const std::size_t nn = ps_.size();
   Vec3* fw = ps_.f();
   Vec3* tw = ps_.t();
   x = ps_.x(); // arrays may have moved in a rebuild
@@ -484,9 +511,10 @@ void Simulation::step() {
   double* rloss = roll_loss_chunk_.data();
   Fixed* xrloss = xroll_loss_chunk_.data();
   const FixedSums* xs = xsums_.data();
+  const std::size_t n_own = owned(); // MPI: ghosts are not integrated here
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t c = 0; c < nc; ++c) {
-    const std::size_t i1 = std::min(nn, (c + 1) * ch);
+    const std::size_t i1 = std::min(n_own, (c + 1) * ch);
     double loss = 0; // in this thread's frame: the per-chunk array is shared (no false sharing)
     Fixed xloss = 0;
     for (std::size_t i = c * ch; i < i1; ++i) {
@@ -517,6 +545,7 @@ void Simulation::step() {
     if (exact) {
       Fixed a = 0;
       for (Fixed c : xaudit_chunk_) a += c;
+      reduce_exact({&a, 1});
       contact_work_ += to_double(a);
     } else {
       for (double a : audit_chunk_) contact_work_ += a;
@@ -526,6 +555,7 @@ void Simulation::step() {
     if (exact) {
       Fixed a = 0;
       for (Fixed c : xroll_loss_chunk_) a += c;
+      reduce_exact({&a, 1});
       contact_work_ += to_double(a);
     } else {
       for (double a : roll_loss_chunk_) contact_work_ += a;
@@ -681,7 +711,7 @@ void Simulation::load_state(BinaryReader& r) {
 
 Diagnostics Simulation::diagnostics() const {
   Diagnostics d;
-  const std::size_t n = ps_.size();
+  const std::size_t n = owned(); // MPI: this rank's particles, then the sum over ranks
   const Vec3* x = ps_.x();
   const Vec3* v = ps_.v();
   const Vec3* w = ps_.w();
@@ -689,15 +719,17 @@ Diagnostics Simulation::diagnostics() const {
   const double* ii = ps_.inv_inertia();
   const Vec3 g = cfg_.gravity;
   const bool exact = cfg_.exact_sums;
+  auto reduce = [this](std::span<Fixed> s) { reduce_exact(s); };
   d.kinetic = fixed_order_sum<double>(
-      n, [&](std::size_t i) { return 0.5 * m[i] * norm2(v[i]) + 0.5 * norm2(w[i]) / ii[i]; }, exact);
-  d.gravitational = fixed_order_sum<double>(n, [&](std::size_t i) { return -m[i] * dot(g, x[i]); }, exact);
-  d.momentum = fixed_order_sum<Vec3>(n, [&](std::size_t i) { return m[i] * v[i]; }, exact);
+      n, [&](std::size_t i) { return 0.5 * m[i] * norm2(v[i]) + 0.5 * norm2(w[i]) / ii[i]; }, exact, reduce);
+  d.gravitational =
+      fixed_order_sum<double>(n, [&](std::size_t i) { return -m[i] * dot(g, x[i]); }, exact, reduce);
+  d.momentum = fixed_order_sum<Vec3>(n, [&](std::size_t i) { return m[i] * v[i]; }, exact, reduce);
   // contact energies and counts, walking the lists: each spring's energy with the factor its
   // contact has in the force loop (young fragments), so the audit balances
   const double* r = ps_.radius();
   const MaterialId* mat = ps_.material();
-  if (nl_.num_particles() != n) return d;
+  if (nl_.num_particles() != ps_.size()) return d;
   const Index* beg = nl_.begin();
   const Index* partner = nl_.partner();
   const Vec3* shear = nl_.shear();
@@ -766,7 +798,15 @@ Diagnostics Simulation::diagnostics() const {
     d.wall_contacts += s.wall_contacts;
     d.max_overlap_ratio = std::max(d.max_overlap_ratio, s.max_ratio);
   }
-  if (exact) d.elastic = to_double(xelastic);
+  if (exact) {
+    reduce_exact({&xelastic, 1});
+    d.elastic = to_double(xelastic);
+  }
+  if (dom_) {
+    d.contacts = reduce_count(d.contacts);
+    d.wall_contacts = reduce_count(d.wall_contacts);
+    d.max_overlap_ratio = reduce_max(d.max_overlap_ratio);
+  }
   return d;
 }
 

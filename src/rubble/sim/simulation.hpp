@@ -4,6 +4,7 @@
 /// `Simulation::step()` is the one place that shows the order of operations.
 #include <array>
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,8 @@ namespace rubble {
 class BinaryWriter;
 class BinaryReader;
 class Simulation;
+class Comm;
+struct DomainState;
 
 /// A sub-model that acts between steps (breakage): called at the end of every step, after
 /// the forces and the second half kick. It may add and remove particles; the lists are
@@ -213,6 +216,37 @@ public:
   /// a full evaluation again (benchmarks).
   std::pair<double, double> time_force_parts(int reps);
 
+  // ---- MPI domain decomposition (sim/distributed.cpp) ----
+  /// Splits the run over the ranks of `comm`, before setup(): every rank must hold the same
+  /// particles then (each read the same input); setup() keeps each rank's own, by recursive
+  /// coordinate bisection, and from then on particles migrate and ghosts are exchanged at
+  /// every list build. Turns exact sums on, which make results bitwise the same on any number
+  /// of ranks. Particles must not be added or removed during a distributed run (feeders,
+  /// breakage, sinks: not yet).
+  void distribute(Comm& comm);
+  [[nodiscard]] bool distributed() const { return dom_ != nullptr; }
+  /// Particles this rank owns: indices [0, owned()); the rest of the store are ghosts.
+  [[nodiscard]] std::size_t owned() const;
+  /// Particles over all ranks.
+  [[nodiscard]] std::uint64_t total_particles() const;
+  struct ParticleRecord {
+    ParticleId id;
+    Vec3 x, v, w;
+    double r, m;
+  };
+  /// Every particle of every rank, sorted by id (a collective: all ranks call it).
+  [[nodiscard]] std::vector<ParticleRecord> gather_particles() const;
+  /// What the exchanges cost this rank since the start.
+  struct CommStats {
+    std::size_t ghosts = 0;             ///< ghosts held after the last build
+    std::size_t updates = 0;            ///< ghost updates (steps between builds)
+    std::size_t migrated = 0;           ///< particles received as migrants
+    std::size_t rebalances = 0;
+    std::size_t ghost_bytes = 0, update_bytes = 0, migrated_bytes = 0; ///< sent
+    double exchange_seconds = 0;        ///< in the exchanges (communication and packing)
+  };
+  [[nodiscard]] const CommStats& comm_stats() const;
+
   /// Total bytes held by particle and neighbour arrays.
   [[nodiscard]] std::size_t bytes() const { return ps_.bytes() + nl_.bytes(); }
 
@@ -232,6 +266,17 @@ private:
   [[nodiscard]] double mechanical_energy() const;
   [[nodiscard]] NeighborConfig neighbor_config() const;
   void apply_permutation(std::span<const Index> perm);
+  // MPI (distributed.cpp)
+  void distribute_initial();
+  void migrate_out();
+  void migrate_in();
+  [[nodiscard]] LevelBase global_level_base() const;
+  void add_ghosts(LevelBase base);
+  void update_ghosts();
+  void import_migrant_history();
+  void reduce_exact(std::span<Fixed> v) const;
+  [[nodiscard]] double reduce_max(double v) const;
+  [[nodiscard]] std::uint64_t reduce_count(std::uint64_t v) const;
   // machine parts (parts.cpp)
   void move_parts(double t);               ///< poses at t, walls moved there
   double part_displacement() const;        ///< largest motion of a part since its wall build
@@ -289,6 +334,7 @@ private:
   std::vector<double> roll_mag_;       ///< per particle: cdt_edem's rolling torque magnitude this step [N m]
   std::vector<double> roll_loss_chunk_; ///< per chunk: rotational energy the implicit rolling friction took [J]
   StepHook* hook_ = nullptr;
+  std::shared_ptr<DomainState> dom_; ///< MPI: this rank's share of the domain (null: one process)
   bool timing_ = false;
   StepTimes times_;
   struct FragmentDamping {
