@@ -187,6 +187,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    // MPI: `bench` runs distributed; scenarios (run, study, calibrate, demo) do not yet (their
+    // feeders, sinks and breakage add and remove particles, which a distributed run cannot yet
+    // do), and R copies of one run would write the same files. One rank (mpirun -np 1) is fine.
+    if (rubble::Comm::world().size() > 1 && !b->parsed() && !m->parsed() && !p->parsed() && !c->parsed())
+      throw rubble::InputError(fmt::format(
+          "this command runs on one process; under MPI ({} ranks) only `rubble bench` is distributed so far "
+          "(scenarios with feeders, sinks or breakage: issue 13). Start it without mpirun, or with -np 1",
+          rubble::Comm::world().size()));
     if (r->parsed()) return rubble::app::run_scenario(run);
     if (c->parsed()) return rubble::app::check_file(check_file, check_sets, check_restart, check_profile);
     if (p->parsed()) return rubble::app::psd_of_product(psd_file, psd_anchor);
