@@ -61,15 +61,15 @@ else:
 with open(f"{work}/case.xyz", "w") as f:
     f.write(header + "\n" + "\n".join(lines) + "\n")
 PY
-args=(bench "$case" "$work/case.xyz" --threads 1 --steps 3000 --dt 1e-5)
+args=(bench "$case" "$work/case.xyz" --steps 3000 --dt 1e-5)
 [ "$case" = drum ] && args+=(--mesh "$work/drum.stl" --rolling epsd2)
-"$rubble" "${args[@]}" --exact-sums --write "$work/ref.txt" >/dev/null
+"$rubble" "${args[@]}" --threads 1 --exact-sums --write "$work/ref.txt" >/dev/null
 # the reference in id order (the distributed runs write by id; one process in store order)
 { head -1 "$work/ref.txt"; tail -n +2 "$work/ref.txt" | sort -n -k1,1; } > "$work/ref-sorted.txt"
 status=0
 for r in "$@"; do
   # shellcheck disable=SC2086
-  out=$("$mpiexec" -n "$r" $flags "$rubble" "${args[@]}" --write "$work/r$r.txt")
+  out=$("$mpiexec" -n "$r" $flags "$rubble" "${args[@]}" --threads 1 --write "$work/r$r.txt")
   migrants=$(grep -o '[0-9]* migrants received' <<<"$out" || true)
   if cmp -s <(tail -n +2 "$work/r$r.txt") <(tail -n +2 "$work/ref-sorted.txt"); then
     echo "$case on $r ranks: bitwise identical to one process ($migrants on rank 0)"
@@ -79,9 +79,18 @@ for r in "$@"; do
     status=1
   fi
 done
+# hybrid: 2 ranks of 2 OpenMP threads each
+# shellcheck disable=SC2086
+OMP_NUM_THREADS=2 "$mpiexec" -n 2 $flags "$rubble" "${args[@]}" --threads 2 --write "$work/hybrid.txt" >/dev/null
+if cmp -s <(tail -n +2 "$work/hybrid.txt") <(tail -n +2 "$work/ref-sorted.txt"); then
+  echo "$case on 2 ranks x 2 threads: bitwise identical to one process"
+else
+  echo "$case on 2 ranks x 2 threads: DIFFERS from one process"
+  status=1
+fi
 # the comparison must see the order of the sums: with double sums (the order of one process's
 # numbering) the final state is not that of exact sums
-"$rubble" "${args[@]}" --write "$work/double.txt" >/dev/null
+"$rubble" "${args[@]}" --threads 1 --write "$work/double.txt" >/dev/null
 if cmp -s <(tail -n +2 "$work/double.txt" | sort -n -k1,1) <(tail -n +2 "$work/ref-sorted.txt"); then
   echo "$case: double and exact sums gave the same state: the case does not test the order of sums"; status=1
 fi

@@ -86,6 +86,7 @@ struct Layout {
   std::size_t chunk_size = 2048;
   int sort_every = 10;
   int threads = 1;
+  double skin = 0.1e-3;        // the Verlet skin: when lists are built, and which pairs they hold
 };
 
 constexpr int kSide = 7, kLayers = 5;
@@ -98,7 +99,7 @@ Final run(const Layout& lay, bool exact, RollingModel rolling, std::size_t steps
   const MaterialTable mats = test::one_material("rock", 5e7, 0.3, 2500.0, 0.4, 0.5, 0.1);
   SimConfig cfg;
   cfg.dt = 2e-6;
-  cfg.skin = 0.1e-3;
+  cfg.skin = lay.skin;
   cfg.sort_every = lay.sort_every;
   cfg.chunk_size = lay.chunk_size;
   cfg.rolling = rolling;
@@ -172,17 +173,19 @@ std::size_t differing(const Final& a, const Final& b) {
 class ExactSums : public ::testing::TestWithParam<RollingModel> {};
 
 // The same particles numbered in reverse, cut into chunks of 32 instead of 2048, sorted at
-// every list build instead of every tenth, on 2 threads instead of 1: with exact sums every
+// every list build instead of every tenth, with a skin of 0.25 mm instead of 0.1 mm (lists built
+// at other steps, holding other pairs), on 2 threads instead of 1: with exact sums every
 // position, velocity, spin, strain energy, the paddle's force, torque and drive work, the
 // energies, the audit and the wear are the same bits. Without them the same change moves the
 // results (round-off, then the chaos of a granular flow), which shows that the comparison
 // sees the order of the sums.
-TEST_P(ExactSums, ResultsDoNotDependOnNumberingChunksSortingOrThreads) {
+TEST_P(ExactSums, ResultsDoNotDependOnNumberingChunksSortingSkinOrThreads) {
   constexpr std::size_t kSteps = 1500;
-  const Layout a{}, b{.reversed = true, .chunk_size = 32, .sort_every = 1, .threads = 2};
+  const Layout a{}, b{.reversed = true, .chunk_size = 32, .sort_every = 1, .threads = 2, .skin = 0.25e-3};
   const Final ea = run(a, true, GetParam(), kSteps), eb = run(b, true, GetParam(), kSteps);
   ASSERT_EQ(ea.state.size(), eb.state.size());
   ASSERT_GE(ea.builds, 5u); // the lists were rebuilt (and b sorted) several times
+  ASSERT_NE(ea.builds, eb.builds); // at other steps
   EXPECT_EQ(differing(ea, eb), 0u);
   EXPECT_EQ(ea.strain, eb.strain);
   EXPECT_EQ(ea.paddle_force, eb.paddle_force);

@@ -78,6 +78,12 @@ struct LevelBase {
   /// The level of radius r.
   [[nodiscard]] std::uint32_t level(double r) const;
 };
+/// The levels of exact sums: octaves of radius from 2^-24 m (60 nm) up, 24 of them (to 1 m).
+/// With the same levels at every build, which particle of a pair is on the finer level, and so
+/// owns the pair and is its contact's first body, depends on the two radii alone: not on the
+/// smallest particle present at a build, hence not on when builds happen (a displacement
+/// check, particles that came, an MPI rank's exchange). Levels without particles cost nothing.
+inline constexpr LevelBase kAbsoluteLevels{0x1p-24, 24};
 
 class NeighborList {
 public:

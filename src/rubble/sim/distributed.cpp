@@ -192,19 +192,6 @@ void Simulation::migrate_in() {
   d.n_owned = ps_.size();
 }
 
-LevelBase Simulation::global_level_base() const {
-  Comm& comm = *dom_->comm;
-  double rmin = std::numeric_limits<double>::max(), rmax = 0;
-  for (std::size_t i = 0; i < dom_->n_owned; ++i) {
-    rmin = std::min(rmin, ps_.radius()[i]);
-    rmax = std::max(rmax, ps_.radius()[i]);
-  }
-  rmin = comm.min(rmin);
-  rmax = comm.max(rmax);
-  if (!(rmax > 0)) return {};
-  return LevelBase::of_radii(rmin, rmax);
-}
-
 void Simulation::add_ghosts(LevelBase base) {
   DomainState& d = *dom_;
   Comm& comm = *d.comm;

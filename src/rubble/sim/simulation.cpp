@@ -387,9 +387,10 @@ void Simulation::rebuild_lists() {
   if (cfg_.sort_every > 0 && builds % static_cast<std::size_t>(cfg_.sort_every) == 0) spatial_sort();
   if (structure_changed_) rebuild_pair_table(); // new particles may bring new material pairs
   ensure_wall_index();
-  LevelBase base{};
-  if (dom_) { // every rank on the same levels of radii: a pair's owner is the same everywhere
-    base = global_level_base();
+  // exact sums: the same levels at every build and on every rank, so that a pair's owner is
+  // a function of its radii and ids (kAbsoluteLevels)
+  const LevelBase base = cfg_.exact_sums ? kAbsoluteLevels : LevelBase{};
+  if (dom_) {
     add_ghosts(base);
     nl_.set_owned(owned());
   }

@@ -270,7 +270,6 @@ private:
   void distribute_initial();
   void migrate_out();
   void migrate_in();
-  [[nodiscard]] LevelBase global_level_base() const;
   void add_ghosts(LevelBase base);
   void update_ghosts();
   void import_migrant_history();
