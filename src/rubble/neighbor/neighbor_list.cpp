@@ -42,6 +42,23 @@ Index find_sorted(const Index* first, const Index* last, Index key) {
 
 template <class... V> void release(V&... v) { (std::decay_t<V>().swap(v), ...); }
 
+/// The store's indices by particle id: restores and imported histories name particles by id.
+class IdIndex {
+public:
+  explicit IdIndex(const ParticleStore& ps) : by_id_(ps.size()) {
+    for (std::size_t i = 0; i < ps.size(); ++i) by_id_[i] = {ps.id()[i], static_cast<Index>(i)};
+    std::sort(by_id_.begin(), by_id_.end());
+  }
+  /// The index of id q, or kNone.
+  Index operator()(ParticleId q) const {
+    auto it = std::lower_bound(by_id_.begin(), by_id_.end(), std::pair<ParticleId, Index>{q, 0});
+    return (it != by_id_.end() && it->first == q) ? it->second : NeighborList::kNone;
+  }
+
+private:
+  std::vector<std::pair<ParticleId, Index>> by_id_;
+};
+
 } // namespace
 
 void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
@@ -720,15 +737,7 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
     wroll_.assign(cfg_.rolling_history ? welem_.size() : 0, Vec3{});
     stats_.wall_pairs = welem_.size();
   }
-  const std::size_t n = ps.size();
-  const ParticleId* id = ps.id();
-  std::vector<std::pair<ParticleId, Index>> by_id(n);
-  for (std::size_t i = 0; i < n; ++i) by_id[i] = {id[i], static_cast<Index>(i)};
-  std::sort(by_id.begin(), by_id.end());
-  auto index_of = [&](ParticleId q) -> Index {
-    auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, Index>{q, 0});
-    return (it != by_id.end() && it->first == q) ? it->second : kNone;
-  };
+  const IdIndex index_of(ps);
   const bool epsd = !roll_.empty();
   for (const auto& h : pair_hist) {
     const Index i = index_of(h.owner), j = index_of(h.partner);
@@ -761,15 +770,7 @@ std::uint32_t LevelBase::level(double r) const { return level_for(r, rmin, stati
 void NeighborList::import_history(const ParticleStore& ps, const std::vector<PairHistory>& pairs,
                                   const std::vector<WallHistory>& walls) {
   if (pairs.empty() && walls.empty()) return;
-  const std::size_t n = ps.size();
-  const ParticleId* id = ps.id();
-  std::vector<std::pair<ParticleId, Index>> by_id(n);
-  for (std::size_t i = 0; i < n; ++i) by_id[i] = {id[i], static_cast<Index>(i)};
-  std::sort(by_id.begin(), by_id.end());
-  auto index_of = [&](ParticleId q) -> Index {
-    auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, Index>{q, 0});
-    return (it != by_id.end() && it->first == q) ? it->second : kNone;
-  };
+  const IdIndex index_of(ps);
   const bool epsd = !roll_.empty();
   for (const auto& h : pairs) {
     const Index i = index_of(h.owner), j = index_of(h.partner);

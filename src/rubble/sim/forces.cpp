@@ -338,6 +338,17 @@ template <class Law, bool Energy, bool Exact>
     pairs.shear[t.kk[l]] = Vec3{t.sx[l], t.sy[l], t.sz[l]};
     if constexpr (kRollHistory) pairs.roll[t.kk[l]] = Vec3{t.mx[l], t.my[l], t.mz[l]};
   }
+  // the partner's reaction to its cross slot when it lies in another chunk (one pair a slot:
+  // its chunk adds it later, in double or in fixed point)
+  const ListOffset slot = t.slot[l];
+  const bool in_chunk = slot == PairTile::kInChunk;
+  if (!in_chunk) {
+    cross.force[slot] = -f;
+    cross.torque[slot] = tj;
+    if constexpr (Energy) cross.energy[slot] = t.e_j[l];
+    if constexpr (kImplicitRoll) cross.roll[slot] = t.roll_j[l];
+  }
+  const Index j = t.jj[l];
   if constexpr (Exact) { // the tile's results in fixed point already (fix_tile)
     const FixedVec3 xf = fixed3_at(t, kFixF, l);
     if (audit_on) *audit += fixed_at(t, kFixAudit, l);
@@ -345,39 +356,25 @@ template <class Law, bool Energy, bool Exact>
     acc.t += fixed3_at(t, kFixTi, l);
     if constexpr (kImplicitRoll) acc.roll += fixed_at(t, kFixRi, l);
     if constexpr (Energy) acc.strain += fixed_at(t, kFixEi, l);
-    const ListOffset slot = t.slot[l];
-    if (slot != PairTile::kInChunk) {
-      cross.force[slot] = -f;
-      cross.torque[slot] = tj;
-      if constexpr (Energy) cross.energy[slot] = t.e_j[l];
-      if constexpr (kImplicitRoll) cross.roll[slot] = t.roll_j[l];
-    } else {
-      const Index j = t.jj[l];
+    if (in_chunk) {
       FixedSums& sj = out.xs[j];
       sj.f -= xf;
       sj.t += fixed3_at(t, kFixTj, l);
       if constexpr (Energy) sj.strain += fixed_at(t, kFixEj, l);
       if constexpr (kImplicitRoll) sj.roll += fixed_at(t, kFixRj, l);
     }
-    return;
-  }
-  if (audit_on) add_to(*audit, t.audit[l]);
-  add_to(acc.f, f);
-  add_to(acc.t, Vec3{t.tix[l], t.tiy[l], t.tiz[l]});
-  if constexpr (kImplicitRoll) add_to(acc.roll, t.roll_i[l]);
-  if constexpr (Energy) add_to(acc.strain, t.e_i[l]);
-  const ListOffset slot = t.slot[l];
-  if (slot != PairTile::kInChunk) {
-    cross.force[slot] = -f;
-    cross.torque[slot] = tj;
-    if constexpr (Energy) cross.energy[slot] = t.e_j[l];
-    if constexpr (kImplicitRoll) cross.roll[slot] = t.roll_j[l];
   } else {
-    const Index j = t.jj[l];
-    sub_from(out.force<Exact>(j), f);
-    add_to(out.torque<Exact>(j), tj);
-    if constexpr (Energy) add_to(out.strain_of<Exact>(j), t.e_j[l]);
-    if constexpr (kImplicitRoll) add_to(out.roll_of<Exact>(j), t.roll_j[l]);
+    if (audit_on) *audit += t.audit[l];
+    acc.f += f;
+    acc.t += Vec3{t.tix[l], t.tiy[l], t.tiz[l]};
+    if constexpr (kImplicitRoll) acc.roll += t.roll_i[l];
+    if constexpr (Energy) acc.strain += t.e_i[l];
+    if (in_chunk) {
+      out.f[j] -= f;
+      out.t[j] += tj;
+      if constexpr (Energy) out.strain[j] += t.e_j[l];
+      if constexpr (kImplicitRoll) out.roll_mag[j] += t.roll_j[l];
+    }
   }
 }
 

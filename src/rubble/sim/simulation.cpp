@@ -542,26 +542,19 @@ void Simulation::step() {
   lap(times_.gather);
   // 6. part forces, hinge kick, drive power, wear; the contacts' absorbed energy
   finish_parts_step(true);
-  if (audit_on_) {
+  // the chunks' absorbed energies in chunk order, or (exact sums) summed exactly, over ranks too
+  auto add_work = [&](const std::vector<Fixed>& xchunks, const std::vector<double>& chunks) {
     if (exact) {
       Fixed a = 0;
-      for (Fixed c : xaudit_chunk_) a += c;
+      for (Fixed c : xchunks) a += c;
       reduce_exact({&a, 1});
       contact_work_ += to_double(a);
     } else {
-      for (double a : audit_chunk_) contact_work_ += a;
+      for (double a : chunks) contact_work_ += a;
     }
-  }
-  if (audit_roll) {
-    if (exact) {
-      Fixed a = 0;
-      for (Fixed c : xroll_loss_chunk_) a += c;
-      reduce_exact({&a, 1});
-      contact_work_ += to_double(a);
-    } else {
-      for (double a : roll_loss_chunk_) contact_work_ += a;
-    }
-  }
+  };
+  if (audit_on_) add_work(xaudit_chunk_, audit_chunk_);
+  if (audit_roll) add_work(xroll_loss_chunk_, roll_loss_chunk_);
   ++steps_;
   time_ = static_cast<double>(steps_) * dt; // no drift from summing dt
   lap(times_.finish);
