@@ -126,7 +126,17 @@ Index Simulation::add_particle(ParticleInit p, const std::string& material) {
   return add_particle(p);
 }
 
+/// A distributed run cannot yet take particles that come or go (issue 13): new ones would need
+/// ids agreed by all ranks and ghosts at once, removed ones a product record over ranks.
+namespace {
+void refuse_if_distributed(bool distributed, bool ready, const char* what) {
+  if (distributed && ready)
+    throw std::logic_error(fmt::format("{} during a distributed (MPI) run is not supported yet", what));
+}
+} // namespace
+
 Index Simulation::add_particle(ParticleInit p) {
+  refuse_if_distributed(dom_ != nullptr, ready_, "adding a particle");
   if (p.material >= mats_.size())
     throw InputError(fmt::format("particle {}: material index {} does not exist", p.id, p.material));
   if (p.density == 0) p.density = mats_[p.material].density;
@@ -138,6 +148,7 @@ Index Simulation::add_particle(ParticleInit p) {
 }
 
 void Simulation::remove_particle(Index i) {
+  refuse_if_distributed(dom_ != nullptr, ready_, "removing a particle");
   ps_.mark_removed(i);
   structure_changed_ = true;
 }
@@ -694,6 +705,7 @@ template void Simulation::serialize_state(Writer&);
 template void Simulation::serialize_state(Reader&);
 
 void Simulation::save_state(BinaryWriter& w) const {
+  refuse_if_distributed(dom_ != nullptr, true, "a checkpoint");
   Writer ar(w);
   const_cast<Simulation*>(this)->serialize_state(ar); // a Writer only reads
 }
