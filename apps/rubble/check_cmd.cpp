@@ -120,6 +120,7 @@ double measured_rate(const Scenario& sc) {
   SimConfig cfg;
   cfg.rolling = sc.rolling;
   cfg.limit_damping = sc.limit_damping;
+  cfg.exact_sums = sc.exact_sums; // 20-30 % slower: the estimate must know
   const Material& m = sc.materials[0];
   const double r = 5e-3;
   cfg.dt = 0.2 * rayleigh_time(r, m);
