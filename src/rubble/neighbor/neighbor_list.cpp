@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "rubble/particles/id_index.hpp"
 #include "rubble/particles/particle_store.hpp"
 
 namespace rubble {
@@ -42,22 +43,22 @@ Index find_sorted(const Index* first, const Index* last, Index key) {
 
 template <class... V> void release(V&... v) { (std::decay_t<V>().swap(v), ...); }
 
-/// The store's indices by particle id: restores and imported histories name particles by id.
-class IdIndex {
-public:
-  explicit IdIndex(const ParticleStore& ps) : by_id_(ps.size()) {
-    for (std::size_t i = 0; i < ps.size(); ++i) by_id_[i] = {ps.id()[i], static_cast<Index>(i)};
-    std::sort(by_id_.begin(), by_id_.end());
-  }
-  /// The index of id q, or kNone.
-  Index operator()(ParticleId q) const {
-    auto it = std::lower_bound(by_id_.begin(), by_id_.end(), std::pair<ParticleId, Index>{q, 0});
-    return (it != by_id_.end() && it->first == q) ? it->second : NeighborList::kNone;
-  }
+static_assert(NeighborList::kNone == IdIndex::kNone); // a missing id reads as a missing index
 
-private:
-  std::vector<std::pair<ParticleId, Index>> by_id_;
+/// Where the pair of particles a and b is stored in the lists (begin, partner): in a's list,
+/// or in b's, whose history vectors are then seen from b (sign -1 to see them from a). k is
+/// kNone when neither list holds it.
+struct StoredPair {
+  Index k;
+  double sign;
 };
+StoredPair find_pair(const std::vector<Index>& begin, const std::vector<Index>& partner, Index a, Index b) {
+  if (const Index k = find_sorted(&partner[begin[a]], &partner[begin[a + 1]], b); k != NeighborList::kNone)
+    return {begin[a] + k, 1.0};
+  if (const Index k = find_sorted(&partner[begin[b]], &partner[begin[b + 1]], a); k != NeighborList::kNone)
+    return {begin[b] + k, -1.0};
+  return {NeighborList::kNone, 1.0};
+}
 
 } // namespace
 
@@ -449,15 +450,8 @@ void NeighborList::carry_history(std::span<const Index> new_to_old, const Partic
       // the pair may have been stored at either side before. History vectors are stored as
       // seen from the owning particle (relative motion of owner w.r.t. partner), so a pair
       // whose owner changed (a sort swapped the indices) gets them with the sign flipped.
-      double sign = 1.0;
-      Index ok = find_sorted(&old_partner_[old_begin_[oi]], &old_partner_[old_begin_[oi + 1]], oj);
-      if (ok != kNone) ok += old_begin_[oi];
-      else {
-        ok = find_sorted(&old_partner_[old_begin_[oj]], &old_partner_[old_begin_[oj + 1]], oi);
-        if (ok == kNone) continue;
-        ok += old_begin_[oj];
-        sign = -1.0;
-      }
+      const auto [ok, sign] = find_pair(old_begin_, old_partner_, oi, oj);
+      if (ok == kNone) continue;
       shear_[k] = sign * old_shear_[ok];
       if (epsd && old_epsd) roll_[k] = sign * old_roll_[ok];
     }
@@ -775,15 +769,8 @@ void NeighborList::import_history(const ParticleStore& ps, const std::vector<Pai
   for (const auto& h : pairs) {
     const Index i = index_of(h.owner), j = index_of(h.partner);
     if (i == kNone || j == kNone) continue;
-    double sign = 1.0;
-    Index k = find_sorted(&partner_[begin_[i]], &partner_[begin_[i + 1]], j);
-    if (k != kNone) k += begin_[i];
-    else {
-      k = find_sorted(&partner_[begin_[j]], &partner_[begin_[j + 1]], i);
-      if (k == kNone) continue;
-      k += begin_[j];
-      sign = -1.0;
-    }
+    const auto [k, sign] = find_pair(begin_, partner_, i, j);
+    if (k == kNone) continue;
     shear_[k] = sign * h.shear;
     if (epsd) roll_[k] = sign * h.rolling;
   }

@@ -28,6 +28,7 @@
 
 #include "rubble/parallel/comm.hpp"
 #include "rubble/parallel/rcb.hpp"
+#include "rubble/particles/id_index.hpp"
 #include "rubble/sim/simulation.hpp"
 
 namespace rubble {
@@ -45,7 +46,7 @@ struct DomainState {
   std::vector<std::vector<std::byte>> arrived; ///< migrants' bytes, read after the compaction
   std::vector<PairHistory> in_pairs;       ///< histories that came with migrants
   std::vector<WallHistory> in_walls;
-  std::vector<std::pair<ParticleId, Index>> old_by_id; ///< (id, index at the last build), sorted
+  IdIndex old_index; ///< every local particle's index at the last build, by id
   Simulation::CommStats stats;
 };
 
@@ -53,11 +54,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-Index find_old(const std::vector<std::pair<ParticleId, Index>>& by_id, ParticleId q) {
-  auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, Index>{q, 0});
-  return (it != by_id.end() && it->first == q) ? it->second : NeighborList::kNone;
-}
 
 template <class T> void put(std::vector<std::byte>& out, const T& v) { append_pod(out, v); }
 
@@ -103,10 +99,7 @@ void Simulation::migrate_out() {
   const std::size_t n = ps_.size(), no = d.n_owned;
   // every local particle's index at the last build, by id: the history carry-over finds a
   // particle again whether it stayed, came as a migrant or is a ghost again
-  d.old_by_id.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    d.old_by_id[i] = {ps_.id()[i], to_last_build_.empty() ? static_cast<Index>(i) : to_last_build_[i]};
-  std::sort(d.old_by_id.begin(), d.old_by_id.end());
+  d.old_index = IdIndex(ps_, to_last_build_);
   // rebalance by a cost estimate: a particle costs its listed pairs and wall pairs, plus one
   if (d.builds > 0 && d.builds % kRebalanceEvery == 0 && R > 1 && nl_.num_particles() == n) {
     std::vector<Vec3> pts(ps_.x(), ps_.x() + no);
@@ -180,7 +173,7 @@ void Simulation::migrate_in() {
     const auto np = read_pod<std::uint64_t>(in, off);
     for (std::uint64_t k = 0; k < np; ++k) {
       const Index i = ps_.unpack(in, off);
-      to_last_build_.push_back(find_old(d.old_by_id, ps_.id()[i]));
+      to_last_build_.push_back(d.old_index(ps_.id()[i]));
       d.stats.migrated++;
     }
     const auto nh = read_pod<std::uint64_t>(in, off);
@@ -257,7 +250,7 @@ void Simulation::add_ghosts(LevelBase base) {
     const std::span<const std::byte> bytes(buf);
     while (off < buf.size()) {
       const Index i = ps_.unpack(bytes, off);
-      to_last_build_.push_back(find_old(d.old_by_id, ps_.id()[i]));
+      to_last_build_.push_back(d.old_index(ps_.id()[i]));
     }
     d.recv_begin[static_cast<std::size_t>(s) + 1] = ps_.size() - no;
   }

@@ -301,16 +301,23 @@ void Simulation::finish_parts_step(bool advance) {
     const Index* we = nl_.wall_element();
     if (cfg_.exact_sums) {
       // each element's step sum exact, then added to its total (time order: restarts stay exact)
-      xwear_.assign(walls_.size(), {});
+      // and cleared; the table stays zero between steps
+      if (xwear_.size() != walls_.size()) xwear_.assign(walls_.size(), {});
       for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k)
         for (int q = 0; q < 3; ++q) xwear_[we[k]][q] += to_fixed(wear_slot_[3 * k + q]);
-      if (distributed()) reduce_exact(std::span<Fixed>(xwear_.front().data(), 3 * xwear_.size()));
-      for (std::size_t e = 0; e < walls_.size(); ++e) {
-        const auto& s = xwear_[e];
-        if (s[0] == 0 && s[1] == 0 && s[2] == 0) continue;
+      auto add_step = [&](std::size_t e) {
+        auto& s = xwear_[e];
+        if (s[0] == 0 && s[1] == 0 && s[2] == 0) return; // untouched, or added already
         wear_[e].normal_energy += to_double(s[0]);
         wear_[e].shear_energy += to_double(s[1]);
         wear_[e].volume += to_double(s[2]);
+        s = {};
+      };
+      if (distributed()) { // every element: other ranks' particles may have touched it
+        reduce_exact(std::span<Fixed>(xwear_.front().data(), 3 * xwear_.size()));
+        for (std::size_t e = 0; e < walls_.size(); ++e) add_step(e);
+      } else { // only the elements of this step's wall pairs
+        for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) add_step(we[k]);
       }
     } else {
       for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) {
