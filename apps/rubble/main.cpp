@@ -187,13 +187,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    // MPI: `bench` runs distributed; scenarios (run, study, calibrate, demo) do not yet (their
-    // feeders, sinks and breakage add and remove particles, which a distributed run cannot yet
-    // do), and R copies of one run would write the same files. One rank (mpirun -np 1) is fine.
-    if (rubble::Comm::world().size() > 1 && !b->parsed() && !m->parsed() && !p->parsed() && !c->parsed())
+    // MPI: `bench` and `run` are distributed. Studies, calibrations and the demo run many
+    // scenarios one after another and stay on one process; R copies would write the same
+    // files. One rank (mpirun -np 1) is fine.
+    if (rubble::Comm::world().size() > 1 && !r->parsed() && !b->parsed() && !m->parsed() && !p->parsed() && !c->parsed())
       throw rubble::InputError(fmt::format(
-          "this command runs on one process; under MPI ({} ranks) only `rubble bench` is distributed so far "
-          "(scenarios with feeders, sinks or breakage: issue 13). Start it without mpirun, or with -np 1",
+          "this command runs on one process; under MPI ({} ranks) `rubble run` and `rubble bench` are distributed. "
+          "Start it without mpirun, or with -np 1",
           rubble::Comm::world().size()));
     if (r->parsed()) return rubble::app::run_scenario(run);
     if (c->parsed()) return rubble::app::check_file(check_file, check_sets, check_restart, check_profile);
@@ -208,6 +208,8 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     spdlog::error("run failed: {}", e.what());
+    // MPI: a failure on one rank would leave the others waiting in a collective
+    if (rubble::Comm::world().size() > 1) rubble::MpiSession::abort(1);
     return 1;
   }
   return 1;

@@ -17,6 +17,7 @@
 #include "rubble/io/atomic_file.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/xyz_reader.hpp"
+#include "rubble/parallel/comm.hpp"
 #include "rubble/study/scenario_run.hpp"
 
 namespace rubble::app {
@@ -52,6 +53,10 @@ int run_scenario(const RunCliOptions& o) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const int reps = std::max(1, o.replicates);
+  // under mpirun every run is split over the ranks; rank 0 writes and reports
+  const bool distributed = Comm::mpi_active();
+  const bool root = Comm::world().root();
+  const bool quiet = o.quiet || !root;
   const std::string out_root = o.out.empty() ? (fs::path("rubble-out") / base.name).string() : o.out;
   std::vector<nlohmann::json> summaries;
   for (int k = 0; k < reps; ++k) {
@@ -61,15 +66,18 @@ int run_scenario(const RunCliOptions& o) {
     RunOptions ro;
     ro.out_dir = reps == 1 ? out_root : (fs::path(out_root) / fmt::format("replicate-{}", k + 1)).string();
     ro.restart = o.restart;
-    ro.quiet = o.quiet;
+    ro.quiet = quiet;
+    ro.distributed = distributed;
     ro.threads = threads;
     ro.adapt_threads = !o.fixed_threads;
     ro.stop_flag = &g_stop;
-    if (!o.quiet)
-      fmt::print("rubble run {}: '{}' seed {} -> {} ({} threads)\n", o.file, sc.name, sc.seed, ro.out_dir, threads);
+    if (!quiet)
+      fmt::print("rubble run {}: '{}' seed {} -> {} ({}{} threads)\n", o.file, sc.name, sc.seed, ro.out_dir,
+                 distributed ? fmt::format("{} ranks x ", Comm::world().size()) : std::string(), threads);
     ScenarioRun run(sc, ro);
     const RunResult res = run.run();
     if (!res.completed) return 130;
+    if (!root) continue; // the files are rank 0's
     if (sc.output.plots) make_plots(ro.out_dir, sc, o.quiet);
     std::ifstream in(res.summary_json);
     summaries.push_back(nlohmann::json::parse(in));
@@ -83,7 +91,7 @@ int run_scenario(const RunCliOptions& o) {
     }
     g_stop.store(false);
   }
-  if (reps > 1) {
+  if (reps > 1 && root) {
     // mean and spread of every figure over the replicates, as the paper averages three runs
     nlohmann::json agg;
     auto collect = [&](const std::string& name, auto get) {

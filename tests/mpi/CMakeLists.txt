@@ -45,11 +45,43 @@ add_test(NAME MpiBadUse.more_ranks_than_particles
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.sh "more ranks than the domain can be split into"
           ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 4 ${_oversubscribe} ${MPIEXEC_PREFLAGS}
           $<TARGET_FILE:rubble> bench bed ${CMAKE_CURRENT_BINARY_DIR}/three.xyz --steps 5)
-add_test(NAME MpiBadUse.scenario_on_two_ranks
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.sh "only `rubble bench` is distributed"
+add_test(NAME MpiBadUse.study_on_two_ranks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.sh "`rubble run` and `rubble bench` are distributed"
           ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${_oversubscribe} ${MPIEXEC_PREFLAGS}
-          $<TARGET_FILE:rubble> run ${PROJECT_SOURCE_DIR}/examples/settling-box.yaml
-          --out ${CMAKE_CURRENT_BINARY_DIR}/two-ranks-run --set time.end=0.001)
-foreach(t more_ranks_than_particles scenario_on_two_ranks)
+          $<TARGET_FILE:rubble> study ${PROJECT_SOURCE_DIR}/studies/doroszuk-krol-2022/study.yaml --profile quick
+          --out ${CMAKE_CURRENT_BINARY_DIR}/two-ranks-study)
+# a checkpoint of another scenario, on 2 ranks: every rank refuses it alike
+add_test(NAME MpiBadUse.checkpoint_of_another_scenario
+  COMMAND bash -c "set -e; '$<TARGET_FILE:rubble>' run '${PROJECT_SOURCE_DIR}/examples/hopper-discharge.yaml' --quiet \
+    --set time.end=0.002 --set output.vtk=false --set output.plots=false --out '${CMAKE_CURRENT_BINARY_DIR}/ckpt-hopper'; \
+    exec bash '${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.sh' 'checkpoint was written by a different scenario' \
+    '${MPIEXEC_EXECUTABLE}' ${MPIEXEC_NUMPROC_FLAG} 2 ${_oversubscribe} ${MPIEXEC_PREFLAGS} '$<TARGET_FILE:rubble>' run \
+    '${PROJECT_SOURCE_DIR}/examples/settling-box.yaml' --restart '${CMAKE_CURRENT_BINARY_DIR}/ckpt-hopper/checkpoint.rbk' \
+    --out '${CMAKE_CURRENT_BINARY_DIR}/ckpt-refused'")
+foreach(t more_ranks_than_particles study_on_two_ranks checkpoint_of_another_scenario)
   set_tests_properties(MpiBadUse.${t} PROPERTIES LABELS mpi TIMEOUT 60 PROCESSORS 2 ENVIRONMENT "${_mpi_env}")
+endforeach()
+
+# Whole scenarios under `rubble run` on R ranks against one process with exact sums, bit for
+# bit, and a run saved on one rank count and continued on another (tests/mpi/scenario_ranks.sh):
+# the settling box (a feeder), the hopper (a feeder and a sink through the slot), the hammer
+# crusher with Tavares breakage (a feeder, hinged hammers, fragments, fines), and the inclined
+# plane (a calibration stand: a tilting plate, a measurement that ends the run).
+add_test(NAME MpiScenario.settling_box
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario_ranks.sh $<TARGET_FILE:rubble> ${MPIEXEC_EXECUTABLE}
+          "${_oversubscribe} ${MPIEXEC_PREFLAGS}" ${PROJECT_SOURCE_DIR}/examples/settling-box.yaml 0.2 0.1 "1 2 3 4" 2:3)
+add_test(NAME MpiScenario.hopper
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario_ranks.sh $<TARGET_FILE:rubble> ${MPIEXEC_EXECUTABLE}
+          "${_oversubscribe} ${MPIEXEC_PREFLAGS}" ${PROJECT_SOURCE_DIR}/examples/hopper-discharge.yaml 0.4 0.2 "2 3 4" 2:0)
+add_test(NAME MpiScenario.hammer_crusher
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario_ranks.sh $<TARGET_FILE:rubble> ${MPIEXEC_EXECUTABLE}
+          "${_oversubscribe} ${MPIEXEC_PREFLAGS}" ${PROJECT_SOURCE_DIR}/examples/machines/hammer-crusher.yaml 0.36 0.2
+          "1 2 3 4" 4:2 --set breakage.log=true)
+# a calibration stand: the inclined plane's onset measurement (every rank's particles, gathered)
+add_test(NAME MpiScenario.inclined_plane
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario_ranks.sh $<TARGET_FILE:rubble> ${MPIEXEC_EXECUTABLE}
+          "${_oversubscribe} ${MPIEXEC_PREFLAGS}" ${PROJECT_SOURCE_DIR}/studies/calibration/inclined-plane.yaml 3 1.5
+          "2 3" 2:0)
+foreach(t settling_box hopper hammer_crusher inclined_plane)
+  set_tests_properties(MpiScenario.${t} PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS 2 ENVIRONMENT "${_mpi_env}")
 endforeach()

@@ -137,6 +137,23 @@ TEST(MpiComm, AllgathervConcatenatesInRankOrder) {
   EXPECT_EQ(c.allgatherv(mine), want); // without counts
 }
 
+// gatherv: rank 0 gets what allgatherv gives every rank; the others get nothing (frames and
+// checkpoints gather the particles on the rank that writes them only).
+TEST(MpiComm, GathervConcatenatesInRankOrderOnTheRootOnly) {
+  Comm& c = Comm::world();
+  const int n = c.size();
+  const auto length = [](int r) { return r == 1 ? std::size_t{0} : std::size_t(5 + 3 * r); };
+  std::vector<std::byte> mine(length(c.rank()));
+  for (std::size_t i = 0; i < mine.size(); ++i) mine[i] = pattern(c.rank(), 0, i);
+  std::vector<std::byte> want;
+  for (int r = 0; r < n; ++r)
+    for (std::size_t i = 0; i < length(r); ++i) want.push_back(pattern(r, 0, i));
+  const auto got = c.gatherv(mine);
+  if (c.root()) EXPECT_EQ(got, want);
+  else EXPECT_TRUE(got.empty());
+  EXPECT_THROW((void)c.gatherv(mine, n), CommError); // a root out of range: the caller's bug
+}
+
 TEST(MpiComm, AlltoallvDeliversEachMessageToItsRank) {
   Comm& c = Comm::world();
   const int n = c.size(), me = c.rank();

@@ -93,6 +93,33 @@ TEST(Restart, StoppedAndContinuedRunIsByteIdentical) {
   EXPECT_EQ(s["steps"].get<long>(), 15000); // 0.3 s / 2e-5 s
 }
 
+// A lone sphere resting on the tilting plate of the inclined-plane stand holds its contact in
+// wall springs only, the rolling spring (epsd2) among them, and no particle pair. A checkpoint
+// must keep that rolling spring too (it once kept it only when some particle pair had one, and
+// the continued run then left the uninterrupted one; so did an MPI rank that took the sphere
+// over). Stopped at 2 s on the plate tilting since 0.2 s, continued to 3 s: the same bytes.
+TEST(Restart, LoneSphereOnAPlateKeepsItsWallRollingSpring) {
+  TempDir dir;
+  const std::string stand = kSource + "/studies/calibration/inclined-plane.yaml";
+  auto args = [&](const std::string& out, const char* end) {
+    return std::vector<std::string>{"run", stand, "--out", out, "--quiet", "--threads", "1", "--set",
+                                    std::string("time.end=") + end};
+  };
+  const std::string full = dir.file("full"), split = dir.file("split");
+  for (const auto& a : {args(full, "3 s"), args(split, "2 s")}) {
+    const Result r = run(dir, a);
+    ASSERT_EQ(r.code, 0) << describe(a, r);
+  }
+  auto c = args(split, "3 s");
+  c.insert(c.end(), {"--restart", split + "/checkpoint.rbk"});
+  const Result r = run(dir, c);
+  ASSERT_EQ(r.code, 0) << describe(c, r);
+  const Csv ts = read_csv(split + "/timeseries.csv");
+  EXPECT_EQ(ts.num(ts.rows.size() - 1, "wall_contacts"), 1); // the sphere still rests on the plate
+  EXPECT_TRUE(read_bytes(full + "/timeseries.csv") == read_bytes(split + "/timeseries.csv")) << "time series differ";
+  EXPECT_TRUE(read_bytes(full + "/checkpoint.rbk") == read_bytes(split + "/checkpoint.rbk")) << "checkpoints differ";
+}
+
 TEST(Restart, CorruptTruncatedAndForeignFilesAreRefused) {
   TempDir dir;
   const std::string good = small_checkpoint(dir);

@@ -71,6 +71,52 @@ TEST(ParticleStore, AddAssignsIdsAndDerivesMassAndInertia) {
   }
 }
 
+// A distributed run: a rank that does not add a particle skips its id, so that the next id is
+// the one every other rank hands out (ids 1, 2 added, 3 skipped, 4 added; an explicit id 20
+// skipped moves the counter past it, as add() would).
+TEST(ParticleStore, SkippedIdsAreTheIdsAddWouldHaveGiven) {
+  ParticleStore ps, all;
+  for (int k = 0; k < 4; ++k) {
+    (void)all.add(make(1e-3, 0.1 * k));
+    if (k == 2) ps.skip_id();
+    else (void)ps.add(make(1e-3, 0.1 * k));
+  }
+  ASSERT_EQ(ps.size(), 3u);
+  EXPECT_EQ(ps.id()[2], all.id()[3]);
+  EXPECT_EQ(ps.id()[2], 4u);
+  ps.skip_id(20);
+  (void)all.add(make(1e-3, 0.5, 20));
+  EXPECT_EQ(ps.next_id(), all.next_id());
+  EXPECT_EQ(ps.next_id(), 21u);
+}
+
+// empty_like: the fields and the id counter without the particles; a packed particle
+// unpacks into it with every field.
+TEST(ParticleStore, EmptyLikeTakesPackedParticlesWithEveryField) {
+  ParticleStore ps;
+  const std::size_t f = ps.add_state_field("damage", 0.25);
+  const std::size_t g = ps.add_id_field("family");
+  (void)ps.add(make(1e-3, 0.1));
+  (void)ps.add(make(2e-3, 0.2));
+  ps.state(f)[1] = 0.75;
+  ps.id_state(g)[1] = 7;
+  ParticleStore copy = ps.empty_like();
+  EXPECT_EQ(copy.size(), 0u);
+  EXPECT_EQ(copy.next_id(), ps.next_id());
+  EXPECT_EQ(copy.state_names(), ps.state_names());
+  EXPECT_EQ(copy.id_field_names(), ps.id_field_names());
+  std::vector<std::byte> bytes;
+  ps.pack(1, bytes);
+  std::size_t off = 0;
+  const Index i = copy.unpack(bytes, off);
+  EXPECT_EQ(off, bytes.size());
+  expect_same(row(copy, i, f), row(ps, 1, f), 2);
+  EXPECT_EQ(copy.id()[i], 2u);
+  EXPECT_EQ(copy.id_state(g)[i], 7u);
+  (void)copy.add(make(1e-3, 0.3)); // a new particle gets the state field's fill
+  EXPECT_EQ(copy.state(f)[1], 0.25);
+}
+
 TEST(ParticleStore, RejectsInvalidParticles) {
   ParticleStore ps;
   ps.add(make(1e-3, 0.1, 7));

@@ -458,3 +458,41 @@ TEST(FragmentDamping, GlobalStrengthScalesNonSiblingContactsOfYoungFragments) {
 
 } // namespace
 } // namespace rubble
+
+namespace rubble {
+namespace {
+
+// What a run's outputs read over all ranks, on one process: the live particles (not the
+// removed ones) in id order with every field, those reaching into a box, their count and mass.
+TEST(Simulation, GatheredParticlesAreTheLiveOnesInIdOrder) {
+  const MaterialTable t = test::one_material("rock", 1e8, 0.3, 2500.0, 0.5, 0.5, 0.0);
+  Simulation s(t, SimConfig{});
+  const ParticleId ids[] = {30, 10, 40, 20};
+  for (int k = 0; k < 4; ++k) {
+    ParticleInit p;
+    p.id = ids[k];
+    p.radius = 1e-3 * (k + 1);
+    p.position = {0.01 * k, 0, 0};
+    (void)s.add_particle(p, "rock");
+  }
+  s.remove_particle(2); // id 40
+  const ParticleStore all = s.gathered_particles();
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all.id()[0], 10u);
+  EXPECT_EQ(all.id()[1], 20u);
+  EXPECT_EQ(all.id()[2], 30u);
+  EXPECT_EQ(all.radius()[0], 2e-3); // id 10 was the second, r = 2 mm
+  EXPECT_EQ(all.x()[1].x, 0.03);
+  EXPECT_EQ(s.live_particles(), 3u);
+  // the mass of the three: rho 4/3 pi (1 + 8 + 64) mm^3, to a few roundings
+  EXPECT_NEAR(s.live_mass(), 2500.0 * 4.0 / 3.0 * M_PI * 73e-9, 1e-15 * 2500.0 * 4.0 / 3.0 * M_PI * 73e-9 * 4);
+  // the box [0.015, 0.027] in x: id 20 (centre 0.03, r 4 mm) reaches into it, id 10 (0.01, 2 mm)
+  // does not, and the removed id 40 (0.02) does not count
+  const auto near = s.spheres_in_box({0.015, -1, -1}, {0.027, 1, 1});
+  ASSERT_EQ(near.size(), 1u);
+  EXPECT_EQ(near[0].id, 20u);
+  EXPECT_EQ(near[0].r, 4e-3);
+}
+
+} // namespace
+} // namespace rubble

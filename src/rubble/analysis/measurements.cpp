@@ -124,9 +124,10 @@ const std::unordered_map<std::uint64_t, std::size_t>& Measurements::slots(
   return map;
 }
 
-void Measurements::after_step(const Simulation& sim) {
+void Measurements::after_step(const Simulation& sim) { after_step(sim, sim.particles()); }
+
+void Measurements::after_step(const Simulation& sim, const ParticleStore& ps) {
   time_ = sim.time();
-  const ParticleStore& ps = sim.particles();
   for (std::size_t k = 0; k < specs_.size(); ++k) {
     const MeasureSpec& m = specs_[k];
     if (m.type == "rebound") {
@@ -220,9 +221,10 @@ bool Measurements::finished() const {
   return any;
 }
 
-void Measurements::sample(const Simulation& sim) {
+void Measurements::sample(const Simulation& sim) { sample(sim, sim.particles()); }
+
+void Measurements::sample(const Simulation& sim, const ParticleStore& ps) {
   time_ = sim.time();
-  const ParticleStore& ps = sim.particles();
   for (std::size_t k = 0; k < specs_.size(); ++k) {
     const MeasureSpec& m = specs_[k];
     if (m.type == "region_mass") {

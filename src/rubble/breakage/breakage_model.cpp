@@ -51,6 +51,19 @@ void TavaresBreakage::after_step(Simulation& sim) {
   if (replaced > 0) timing_.steps_with_replacement++;
 }
 
+namespace {
+/// A particle that breaks this step, as its owner saw it (sent to every rank when distributed).
+struct Mother {
+  ParticleId id;
+  Vec3 x, v, w;
+  double radius, mass, energy, fracture, generation;
+  MaterialId material;
+  std::uint32_t pad_ = 0;
+};
+static_assert(kNoPadding<Mother, ParticleId, Vec3, Vec3, Vec3, double, double, double, double, double, MaterialId,
+                         std::uint32_t>);
+} // namespace
+
 std::size_t TavaresBreakage::apply(Simulation& sim) {
   ParticleStore& ps = sim.particles();
   const std::size_t n = ps.size();
@@ -61,11 +74,12 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
   double* peak = ps.state(f_peak);
   double* se = ps.state(f_strain);
   const CounterRng rng(set_.seed, kFractureStream);
-  std::vector<Index> breaking;
-  std::vector<double> breaking_energy;
+  std::vector<Mother> breaking;
+  std::vector<Index> local; // breaking[q]'s index here
+  std::uint64_t damaged = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto ii = static_cast<Index>(i);
-    if (ps.removed(ii)) continue;
+    if (ps.removed(ii) || sim.is_ghost(i)) continue; // MPI: the owner decides
     const MaterialId mat = ps.material()[i];
     se[i] = strain[i];
     if (mat >= set_.per_material.size() || !set_.per_material[mat]) continue;
@@ -90,61 +104,67 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
     const bool loading = e >= peak[i];
     if (e > peak[i]) peak[i] = e;
     if (loading && e >= ef[i] && strain[i] >= P.e_min) {
-      breaking.push_back(ii);
-      breaking_energy.push_back(strain[i]);
+      breaking.push_back({ps.id()[i], ps.x()[i], ps.v()[i], ps.w()[i], ps.radius()[i], m, strain[i], ef[i],
+                          ps.state(f_generation)[i], mat});
+      local.push_back(ii);
     } else if (peak[i] > 0 && e < 0.5 * peak[i]) {
       // the loading of this collision is over: damage by its peak (eqs 4-5)
       if (peak[i] * m >= P.e_min) {
         const double D = breakage::damage(P.gamma, peak[i] / ef[i]);
         ef[i] = breakage::weakened_fracture_energy(ef[i], D);
         dmg[i] = 1.0 - ef[i] / ef0[i];
-        totals_.damage_events++;
+        ++damaged;
       }
       peak[i] = e;
     }
   }
-  // with exact sums, the events in the order of the mothers' ids, not of their indices: the
-  // fragments' ids, the ledger's and the totals' sums then depend on the particles alone (and
-  // will not on MPI ranks)
-  if (sim.config().exact_sums && breaking.size() > 1) {
-    std::vector<std::size_t> order(breaking.size());
-    for (std::size_t q = 0; q < order.size(); ++q) order[q] = q;
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return ps.id()[breaking[a]] < ps.id()[breaking[b]]; });
-    std::vector<Index> b2(order.size());
-    std::vector<double> e2(order.size());
-    for (std::size_t q = 0; q < order.size(); ++q) {
-      b2[q] = breaking[order[q]];
-      e2[q] = breaking_energy[order[q]];
-    }
-    breaking.swap(b2);
-    breaking_energy.swap(e2);
+  // MPI: every rank gets every rank's events and replays them alike (ids, ledger, totals); the
+  // owner of each mother removes it, the owner of each fragment's position adds it
+  const bool distributed = sim.distributed();
+  totals_.damage_events += distributed ? sim.sum_ranks(damaged) : damaged;
+  if (distributed) {
+    if (!sim.any_rank(!breaking.empty())) return 0;
+    breaking = sim.gather_all(std::span<const Mother>(breaking));
   }
+  // with exact sums, the events in the order of the mothers' ids, not of their indices: the
+  // fragments' ids, the ledger's and the totals' sums then depend on the particles alone, not
+  // on their numbering nor on the MPI ranks
+  std::vector<std::size_t> order(breaking.size());
+  for (std::size_t q = 0; q < order.size(); ++q) order[q] = q;
+  if (sim.config().exact_sums)
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return breaking[a].id < breaking[b].id; });
+  // this rank's index of a mother (those of other ranks: none)
+  auto index_of = [&](std::size_t q) {
+    if (!distributed) return local[q];
+    for (const Index i : local) // few events per step
+      if (ps.id()[i] == breaking[q].id) return i;
+    return NeighborList::kNone;
+  };
   // replacement, all events of the step together (one list rebuild for all of them)
   if (!breaking.empty()) sim.begin_replacement();
-  for (std::size_t q = 0; q < breaking.size(); ++q) {
-    const Index i = breaking[q];
-    const MaterialId mat = ps.material()[i];
+  for (const std::size_t q : order) {
+    const Mother& mo = breaking[q];
+    const MaterialId mat = mo.material;
     const breakage::TavaresParams& P = *set_.per_material[mat];
-    const double r = ps.radius()[i], d = 2 * r, m = ps.mass()[i];
+    const double r = mo.radius, d = 2 * r, m = mo.mass;
     const double rho = sim.materials()[mat].density;
-    const double e_spec = breaking_energy[q] / m;
-    const double t10 = breakage::t10(P, e_spec, ps.state(f_fracture)[i], breakage::median_fracture_energy(P, d));
-    const ParticleId mother = ps.id()[i];
+    const double e_spec = mo.energy / m;
+    const double t10 = breakage::t10(P, e_spec, mo.fracture, breakage::median_fracture_energy(P, d));
+    const ParticleId mother = mo.id;
     const double dres = set_.min_fragment > 0 ? set_.min_fragment : P.d_min;
     const breakage::Progeny prog = breakage::sample_progeny(P, d, m, rho, t10, dres, set_.seed, mother);
     const std::vector<Vec3> pos = breakage::pack_progeny(prog.diameters, r, set_.seed, mother);
-    const Vec3 xm = ps.x()[i], vm = ps.v()[i], wm = ps.w()[i];
-    const double gen = ps.state(f_generation)[i];
+    const double gen = mo.generation;
     for (std::size_t k = 0; k < prog.diameters.size(); ++k) {
       ParticleInit pi;
-      pi.position = xm + pos[k];
-      pi.velocity = vm + cross(wm, pos[k]);
-      pi.angular_velocity = wm;
+      pi.position = mo.x + pos[k];
+      pi.velocity = mo.v + cross(mo.w, pos[k]);
+      pi.angular_velocity = mo.w;
       pi.radius = 0.5 * prog.diameters[k];
       pi.material = mat;
       pi.density = rho;
       const Index j = sim.add_particle(pi);
+      if (j == NeighborList::kNone) continue; // another rank's
       ps.state(f_generation)[j] = gen + 1;
       ps.id_state(f_family)[j] = mother;
       ps.state(f_birth)[j] = sim.time();
@@ -157,11 +177,11 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
     by_generation_[g]++;
     totals_.breakage_events++;
     totals_.progeny += prog.diameters.size();
-    totals_.breakage_energy += breaking_energy[q];
+    totals_.breakage_energy += mo.energy;
     if (set_.log_events)
-      events_.push_back({sim.time(), mother, mat, static_cast<std::uint32_t>(gen), d, breaking_energy[q], e_spec, t10,
+      events_.push_back({sim.time(), mother, mat, static_cast<std::uint32_t>(gen), d, mo.energy, e_spec, t10,
                          static_cast<std::uint32_t>(prog.diameters.size()), 0, prog.fines_mass});
-    sim.remove_particle(i);
+    if (const Index i = index_of(q); i != NeighborList::kNone) sim.remove_particle(i);
   }
   return breaking.size();
 }

@@ -89,15 +89,9 @@ FeedEventReport Feeder::update(Simulation& sim, double t) {
   for (const auto& c : spec_.size_classes) dmax = std::max(dmax, c.size);
   const Vec3 lo = spec_.region_min, hi = spec_.region_max;
   PlacementGrid grid(std::max(dmax, 1e-9));
-  const ParticleStore& ps = sim.particles();
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    if (ps.removed(static_cast<Index>(i))) continue;
-    const Vec3 x = ps.x()[i];
-    const double r = ps.radius()[i];
-    if (x.x + r < lo.x || x.x - r > hi.x || x.y + r < lo.y || x.y - r > hi.y || x.z + r < lo.z || x.z - r > hi.z)
-      continue;
-    grid.add(x, r);
-  }
+  // MPI: every rank's particles in the region, so that every rank places the same particles
+  // with the same ids (the owner of each position adds it; the overlap test is order-free)
+  for (const Simulation::Sphere& s : sim.spheres_in_box(lo, hi)) grid.add(s.x, s.r);
 
   const CounterRng rng(seed_, 0x5eed0000ull + index_);
   const std::size_t nl = spec_.lithology.size();

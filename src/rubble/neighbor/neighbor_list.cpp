@@ -693,7 +693,9 @@ void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> 
 void NeighborList::export_history(const ParticleStore& ps, std::vector<PairHistory>& pairs,
                                   std::vector<WallHistory>& walls) const {
   const ParticleId* id = ps.id();
-  const bool epsd = !roll_.empty();
+  // rolling springs: the pair and the wall arrays each by their own size (a lone particle on a
+  // plate has wall springs and no pairs)
+  const bool epsd = !roll_.empty(), wepsd = !wroll_.empty();
   for (std::size_t i = 0; i + 1 < begin_.size(); ++i) {
     for (Index k = begin_[i]; k < begin_[i + 1]; ++k) {
       const Vec3 rl = epsd ? roll_[k] : Vec3{};
@@ -701,7 +703,7 @@ void NeighborList::export_history(const ParticleStore& ps, std::vector<PairHisto
       pairs.push_back({id[i], id[partner_[k]], shear_[k], rl});
     }
     for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k) {
-      const Vec3 rl = epsd ? wroll_[k] : Vec3{};
+      const Vec3 rl = wepsd ? wroll_[k] : Vec3{};
       if (wshear_[k] == Vec3{} && rl == Vec3{}) continue;
       walls.push_back({id[i], wid_[k], wshear_[k], rl});
     }
@@ -732,14 +734,15 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
     stats_.wall_pairs = welem_.size();
   }
   const IdIndex index_of(ps);
-  const bool epsd = !roll_.empty();
+  const bool epsd = !roll_.empty(), wepsd = !wroll_.empty();
   for (const auto& h : pair_hist) {
     const Index i = index_of(h.owner), j = index_of(h.partner);
     if (i == kNone || j == kNone) throw std::runtime_error("checkpoint history names a particle that does not exist");
-    const Index k = find_sorted(&partner_[begin_[i]], &partner_[begin_[i + 1]], j);
+    // stored at either side (a checkpoint of a distributed run lists each pair as its rank did)
+    const auto [k, sign] = find_pair(begin_, partner_, i, j);
     if (k == kNone) throw std::runtime_error("checkpoint history pair is not in the rebuilt list");
-    shear_[begin_[i] + k] = h.shear;
-    if (epsd) roll_[begin_[i] + k] = h.rolling;
+    shear_[k] = sign * h.shear;
+    if (epsd) roll_[k] = sign * h.rolling;
   }
   for (const auto& h : wall_hist) {
     const Index i = index_of(h.particle);
@@ -748,7 +751,7 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
     for (Index k = wbegin_[i]; k < wbegin_[i + 1] && !found; ++k)
       if (wid_[k] == h.element) {
         wshear_[k] = h.shear;
-        if (epsd) wroll_[k] = h.rolling;
+        if (wepsd) wroll_[k] = h.rolling;
         found = true;
       }
     if (!found) throw std::runtime_error("checkpoint wall history is not in the rebuilt list");

@@ -176,6 +176,23 @@ std::vector<std::byte> Comm::allgatherv(std::span<const std::byte> local,
   return out;
 }
 
+std::vector<std::byte> Comm::gatherv(std::span<const std::byte> local, int root) {
+  if (root < 0 || root >= size_) throw CommError("Comm::gatherv: root " + std::to_string(root) + " out of range");
+  if (serial()) return {local.begin(), local.end()};
+  std::vector<std::uint64_t> n(static_cast<std::size_t>(size_));
+  const std::uint64_t mine = local.size();
+  // every rank learns the counts, so that every rank refuses a message too long alike
+  MPI_Allgather(&mine, 1, MPI_UINT64_T, n.data(), 1, MPI_UINT64_T, comm_);
+  const std::uint64_t total = std::accumulate(n.begin(), n.end(), std::uint64_t{0});
+  check_message_bytes(total, "Comm::gatherv (all ranks together)");
+  std::vector<int> c, displs;
+  int_counts(n, c, displs);
+  std::vector<std::byte> out(rank_ == root ? total : 0);
+  MPI_Gatherv(local.data(), static_cast<int>(mine), MPI_BYTE, out.data(), c.data(), displs.data(), MPI_BYTE, root,
+              comm_);
+  return out;
+}
+
 std::vector<std::vector<std::byte>> Comm::alltoallv(
     const std::vector<std::vector<std::byte>>& send) {
   if (send.size() != static_cast<std::size_t>(size_))
@@ -289,6 +306,11 @@ bool Comm::any(bool v) { return v; }
 std::vector<std::byte> Comm::allgatherv(std::span<const std::byte> local,
                                         std::vector<std::size_t>* counts) {
   if (counts) counts->assign(1, local.size());
+  return {local.begin(), local.end()};
+}
+
+std::vector<std::byte> Comm::gatherv(std::span<const std::byte> local, int root) {
+  if (root != 0) throw CommError("Comm::gatherv: root " + std::to_string(root) + " of 1 rank");
   return {local.begin(), local.end()};
 }
 

@@ -97,6 +97,8 @@ public:
   /// given, receives each rank's byte count.
   std::vector<std::byte> allgatherv(std::span<const std::byte> local,
                                     std::vector<std::size_t>* counts = nullptr);
+  /// Every rank's bytes in rank order on rank `root` (MPI_Gatherv); the others get none.
+  std::vector<std::byte> gatherv(std::span<const std::byte> local, int root = 0);
   /// send[r] goes to rank r (send.size() must be size()); returns what each rank sent to
   /// this one, indexed by source rank.
   std::vector<std::vector<std::byte>> alltoallv(const std::vector<std::vector<std::byte>>& send);

@@ -71,6 +71,17 @@ void ParticleStore::mark_removed(Index i) {
   }
 }
 
+ParticleStore ParticleStore::empty_like() const {
+  ParticleStore s;
+  s.state_.assign(state_.size(), {});
+  s.state_names_ = state_names_;
+  s.state_fill_ = state_fill_;
+  s.id_state_.assign(id_state_.size(), {});
+  s.id_names_ = id_names_;
+  s.next_id_ = next_id_;
+  return s;
+}
+
 std::size_t ParticleStore::compact() {
   if (n_removed_ == 0) return 0;
   std::vector<Index> keep;

@@ -4,6 +4,7 @@
 /// store is sorted or compacted; ids never do. Code outside the store reaches the arrays
 /// through the accessors so the layout can change (e.g. to split x/y/z) without touching
 /// callers.
+#include <algorithm>
 #include <cstddef>
 #include <span>
 #include <string>
@@ -67,6 +68,11 @@ public:
   [[nodiscard]] std::size_t size() const { return id_.size(); }
   [[nodiscard]] bool empty() const { return id_.empty(); }
   [[nodiscard]] ParticleId next_id() const { return next_id_; }
+  /// Advances the id counter as add(p) would, without adding the particle: a particle another
+  /// MPI rank adds, so that every rank hands out the same ids.
+  void skip_id(ParticleId given = 0) { next_id_ = given == 0 ? next_id_ + 1 : std::max(next_id_, given + 1); }
+  /// A store with the same fields (state and id fields, fills) and id counter, and no particles.
+  [[nodiscard]] ParticleStore empty_like() const;
   [[nodiscard]] bool removed(Index i) const { return removed_[i] != 0; }
   [[nodiscard]] std::size_t removed_count() const { return n_removed_; }
 

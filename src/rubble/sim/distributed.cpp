@@ -48,6 +48,24 @@ struct DomainState {
   std::vector<WallHistory> in_walls;
   IdIndex old_index; ///< every local particle's index at the last build, by id
   Simulation::CommStats stats;
+  bool have_domain = false;
+  Vec3 domain_lo, domain_hi;
+  /// The lattice of the domain box that every bisection also weighs (kLatticeWeight each), on
+  /// one rank of a collective (`add`: this rank adds it).
+  void add_lattice(std::vector<Vec3>& pts, std::vector<double>& wts, bool add) const {
+    if (!have_domain || !add) return;
+    constexpr int kN = 8;
+    for (int a = 0; a < kN; ++a)
+      for (int b = 0; b < kN; ++b)
+        for (int c = 0; c < kN; ++c) {
+          const Vec3 u{(a + 0.5) / kN, (b + 0.5) / kN, (c + 0.5) / kN};
+          pts.push_back({domain_lo.x + u.x * (domain_hi.x - domain_lo.x), domain_lo.y + u.y * (domain_hi.y - domain_lo.y),
+                         domain_lo.z + u.z * (domain_hi.z - domain_lo.z)});
+          wts.push_back(kLatticeWeight);
+        }
+  }
+  /// A lattice point's weight: a particle weighs 1 and more (its pairs).
+  static constexpr double kLatticeWeight = 1.0 / 64;
 };
 
 namespace {
@@ -59,11 +77,14 @@ template <class T> void put(std::vector<std::byte>& out, const T& v) { append_po
 
 } // namespace
 
-void Simulation::distribute(Comm& comm) {
+void Simulation::distribute(Comm& comm, Vec3 domain_lo, Vec3 domain_hi) {
   if (ready_) throw std::logic_error("distribute: call it before setup()");
   cfg_.exact_sums = true; // the rank-count independence rests on them
   dom_ = std::make_shared<DomainState>();
   dom_->comm = &comm;
+  dom_->have_domain = domain_lo.x < domain_hi.x && domain_lo.y < domain_hi.y && domain_lo.z < domain_hi.z;
+  dom_->domain_lo = domain_lo;
+  dom_->domain_hi = domain_hi;
 }
 
 std::size_t Simulation::owned() const { return dom_ ? dom_->n_owned : ps_.size(); }
@@ -81,12 +102,14 @@ void Simulation::distribute_initial() {
   // alone, computed by each rank for itself, and each keeps its own
   std::vector<Vec3> pts(ps_.x(), ps_.x() + n);
   std::vector<double> wts(n, 1.0);
+  d.add_lattice(pts, wts, true); // each rank computes alone (Comm::self): each adds it
   d.dec = Decomposition::build(pts, wts, comm.size(), Comm::self());
   const int me = comm.rank();
   for (std::size_t i = 0; i < n; ++i)
     if (d.dec.owner(ps_.x()[i]) != me) ps_.mark_removed(static_cast<Index>(i));
   ps_.compact();
   d.n_owned = ps_.size();
+  ghost_begin_ = ghost_end_ = d.n_owned;
   d.send.assign(static_cast<std::size_t>(comm.size()), {});
   d.recv_begin.assign(static_cast<std::size_t>(comm.size()) + 1, 0);
 }
@@ -96,16 +119,29 @@ void Simulation::migrate_out() {
   Comm& comm = *d.comm;
   const auto t0 = Clock::now();
   const int R = comm.size(), me = comm.rank();
-  const std::size_t n = ps_.size(), no = d.n_owned;
+  const std::size_t n = ps_.size();
+  // owned: [0, ghost_begin_) and the particles added since the last build, [ghost_end_, n)
+  auto owned_at = [&](std::size_t k) { return k < ghost_begin_ ? k : k - ghost_begin_ + ghost_end_; };
+  const std::size_t no = ghost_begin_ + (n - ghost_end_);
   // every local particle's index at the last build, by id: the history carry-over finds a
   // particle again whether it stayed, came as a migrant or is a ghost again
   d.old_index = IdIndex(ps_, to_last_build_);
   // rebalance by a cost estimate: a particle costs its listed pairs and wall pairs, plus one
-  if (d.builds > 0 && d.builds % kRebalanceEvery == 0 && R > 1 && nl_.num_particles() == n) {
-    std::vector<Vec3> pts(ps_.x(), ps_.x() + no);
-    std::vector<double> wts(no);
-    for (std::size_t i = 0; i < no; ++i)
-      wts[i] = 1.0 + (nl_.begin()[i + 1] - nl_.begin()[i]) + (nl_.wall_begin()[i + 1] - nl_.wall_begin()[i]);
+  // (the same builds on every rank: the rebalance is a collective)
+  if (d.builds > 0 && d.builds % kRebalanceEvery == 0 && R > 1) {
+    std::vector<Vec3> pts;
+    std::vector<double> wts;
+    pts.reserve(no);
+    wts.reserve(no);
+    const std::size_t nb = nl_.num_particles();
+    for (std::size_t k = 0; k < no; ++k) {
+      const std::size_t i = owned_at(k);
+      if (ps_.removed(static_cast<Index>(i))) continue;
+      pts.push_back(ps_.x()[i]);
+      wts.push_back(i < nb ? 1.0 + (nl_.begin()[i + 1] - nl_.begin()[i]) + (nl_.wall_begin()[i + 1] - nl_.wall_begin()[i])
+                           : 1.0);
+    }
+    d.add_lattice(pts, wts, comm.root()); // once in the collective
     d.dec = Decomposition::build(pts, wts, R, comm);
     d.stats.rebalances++;
   }
@@ -114,18 +150,21 @@ void Simulation::migrate_out() {
   std::vector<std::pair<ParticleId, int>> leaving; // (id, destination), sorted by id
   std::vector<std::vector<std::byte>> out(static_cast<std::size_t>(R));
   std::vector<std::vector<Index>> go(static_cast<std::size_t>(R));
-  for (std::size_t i = 0; i < no; ++i) {
+  for (std::size_t k = 0; k < no; ++k) {
+    const auto i = static_cast<Index>(owned_at(k));
+    if (ps_.removed(i)) continue; // removed by a sink or a breakage
     const int o = d.dec.owner(ps_.x()[i]);
     if (o == me) continue;
-    go[static_cast<std::size_t>(o)].push_back(static_cast<Index>(i));
+    go[static_cast<std::size_t>(o)].push_back(i);
     leaving.emplace_back(ps_.id()[i], o);
-    ps_.mark_removed(static_cast<Index>(i));
+    ps_.mark_removed(i);
   }
-  for (std::size_t i = no; i < n; ++i) ps_.mark_removed(static_cast<Index>(i)); // the ghosts go
+  for (std::size_t i = ghost_begin_; i < ghost_end_; ++i) ps_.mark_removed(static_cast<Index>(i)); // the ghosts go
+  ghost_begin_ = ghost_end_ = 0;
   std::sort(leaving.begin(), leaving.end());
   std::vector<std::vector<PairHistory>> hp(static_cast<std::size_t>(R));
   std::vector<std::vector<WallHistory>> hw(static_cast<std::size_t>(R));
-  if (!leaving.empty() && nl_.num_particles() == n) {
+  if (!leaving.empty()) { // the list's particles keep their indices until the compaction
     std::vector<PairHistory> pairs;
     std::vector<WallHistory> walls;
     nl_.export_history(ps_, pairs, walls);
@@ -183,6 +222,7 @@ void Simulation::migrate_in() {
   }
   d.arrived.clear();
   d.n_owned = ps_.size();
+  ghost_begin_ = ghost_end_ = d.n_owned;
 }
 
 void Simulation::add_ghosts(LevelBase base) {
@@ -255,6 +295,8 @@ void Simulation::add_ghosts(LevelBase base) {
     d.recv_begin[static_cast<std::size_t>(s) + 1] = ps_.size() - no;
   }
   d.stats.ghosts = ps_.size() - no;
+  ghost_begin_ = no;
+  ghost_end_ = ps_.size();
   d.stats.exchange_seconds += since(t0);
 }
 
@@ -328,5 +370,121 @@ std::vector<Simulation::ParticleRecord> Simulation::gather_particles() const {
 }
 
 std::uint64_t Simulation::total_particles() const { return reduce_count(owned()); }
+
+bool Simulation::root() const { return !dom_ || dom_->comm->root(); }
+int Simulation::ranks() const { return dom_ ? dom_->comm->size() : 1; }
+bool Simulation::any_rank(bool v) const { return dom_ ? dom_->comm->any(v) : v; }
+std::uint64_t Simulation::sum_ranks(std::uint64_t v) const { return reduce_count(v); }
+std::vector<std::byte> Simulation::gather_bytes(std::span<const std::byte> local) const {
+  if (!dom_) return {local.begin(), local.end()};
+  return dom_->comm->allgatherv(local);
+}
+bool Simulation::changes_pending() const { return any_rank(structure_changed_); }
+bool Simulation::owns_position(Vec3 x) const { return !dom_ || dom_->dec.owner(x) == dom_->comm->rank(); }
+
+std::uint64_t Simulation::live_particles() const {
+  std::uint64_t n = 0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (!is_ghost(i) && !ps_.removed(static_cast<Index>(i))) ++n;
+  return reduce_count(n);
+}
+
+double Simulation::live_mass() const {
+  const double* m = ps_.mass();
+  if (cfg_.exact_sums) {
+    Fixed s = 0;
+    for (std::size_t i = 0; i < ps_.size(); ++i)
+      if (!is_ghost(i) && !ps_.removed(static_cast<Index>(i))) s += to_fixed(m[i]);
+    reduce_exact({&s, 1});
+    return to_double(s);
+  }
+  double s = 0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (!ps_.removed(static_cast<Index>(i))) s += m[i];
+  return s;
+}
+
+std::vector<Simulation::Sphere> Simulation::spheres_in_box(Vec3 lo, Vec3 hi) const {
+  std::vector<Sphere> mine;
+  const Vec3* x = ps_.x();
+  const double* r = ps_.radius();
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (is_ghost(i) || ps_.removed(static_cast<Index>(i))) continue;
+    if (x[i].x + r[i] < lo.x || x[i].x - r[i] > hi.x || x[i].y + r[i] < lo.y || x[i].y - r[i] > hi.y ||
+        x[i].z + r[i] < lo.z || x[i].z - r[i] > hi.z)
+      continue;
+    mine.push_back({ps_.id()[i], x[i], r[i]});
+  }
+  if (!dom_) return mine;
+  static_assert(sizeof(Sphere) == 40);
+  std::vector<Sphere> all = gather_all(std::span<const Sphere>(mine));
+  std::sort(all.begin(), all.end(), [](const Sphere& a, const Sphere& b) { return a.id < b.id; });
+  return all;
+}
+
+ParticleStore Simulation::gathered_particles(bool everywhere) const {
+  std::vector<std::byte> mine;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (!is_ghost(i) && !ps_.removed(static_cast<Index>(i))) {
+      ps_.pack(static_cast<Index>(i), mine);
+      ++n;
+    }
+  ParticleStore all = ps_.empty_like();
+  const std::vector<std::byte> bytes = !dom_ ? mine : everywhere ? dom_->comm->allgatherv(mine) : dom_->comm->gatherv(mine);
+  all.reserve(bytes.size() / std::max<std::size_t>(1, ps_.packed_bytes()));
+  std::size_t off = 0;
+  while (off < bytes.size()) (void)all.unpack(bytes, off);
+  std::vector<Index> perm(all.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) perm[k] = static_cast<Index>(k);
+  const ParticleId* id = all.id();
+  std::sort(perm.begin(), perm.end(), [&](Index a, Index b) { return id[a] < id[b]; });
+  all.permute(perm);
+  (void)n;
+  return all;
+}
+
+void Simulation::gather_history(std::vector<PairHistory>& pairs, std::vector<WallHistory>& walls) const {
+  std::vector<PairHistory> p;
+  std::vector<WallHistory> w;
+  nl_.export_history(ps_, p, w);
+  // to rank 0, which writes the checkpoint
+  auto to_root = [this](auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    if (!dom_) return;
+    const std::vector<std::byte> b = dom_->comm->gatherv(std::as_bytes(std::span<const T>(v)));
+    v.resize(b.size() / sizeof(T));
+    std::memcpy(v.data(), b.data(), v.size() * sizeof(T));
+  };
+  to_root(p);
+  to_root(w);
+  pairs = std::move(p);
+  walls = std::move(w);
+  auto key = [](const PairHistory& h) { return std::pair{h.owner, h.partner}; };
+  std::sort(pairs.begin(), pairs.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
+  pairs.erase(std::unique(pairs.begin(), pairs.end(), [&](const auto& a, const auto& b) { return key(a) == key(b); }),
+              pairs.end());
+  std::sort(walls.begin(), walls.end(), [](const WallHistory& a, const WallHistory& b) {
+    return std::pair{a.particle, a.element} < std::pair{b.particle, b.element};
+  });
+}
+
+void Simulation::restart_distributed(const std::vector<PairHistory>& pairs, const std::vector<WallHistory>& walls) {
+  // every rank read all particles, as at set-up: the regions follow from them alone
+  auto fresh = std::make_shared<DomainState>();
+  fresh->comm = dom_->comm;
+  fresh->have_domain = dom_->have_domain;
+  fresh->domain_lo = dom_->domain_lo;
+  fresh->domain_hi = dom_->domain_hi;
+  dom_ = fresh;
+  ghost_begin_ = ghost_end_ = 0;
+  distribute_initial();
+  nl_ = NeighborList(neighbor_config());
+  to_last_build_.clear();
+  structure_changed_ = walls_changed_ = true;
+  rebuild_lists();
+  nl_.import_history(ps_, pairs, walls);
+  ready_ = true;
+}
 
 } // namespace rubble

@@ -126,17 +126,12 @@ Index Simulation::add_particle(ParticleInit p, const std::string& material) {
   return add_particle(p);
 }
 
-/// A distributed run cannot yet take particles that come or go (issue 13): new ones would need
-/// ids agreed by all ranks and ghosts at once, removed ones a product record over ranks.
-namespace {
-void refuse_if_distributed(bool distributed, bool ready, const char* what) {
-  if (distributed && ready)
-    throw std::logic_error(fmt::format("{} during a distributed (MPI) run is not supported yet", what));
-}
-} // namespace
-
 Index Simulation::add_particle(ParticleInit p) {
-  refuse_if_distributed(dom_ != nullptr, ready_, "adding a particle");
+  // distributed: every rank makes this call; the owner of the position adds the particle
+  if (dom_ && ready_ && !owns_position(p.position)) {
+    ps_.skip_id(p.id);
+    return NeighborList::kNone;
+  }
   if (p.material >= mats_.size())
     throw InputError(fmt::format("particle {}: material index {} does not exist", p.id, p.material));
   if (p.density == 0) p.density = mats_[p.material].density;
@@ -148,7 +143,7 @@ Index Simulation::add_particle(ParticleInit p) {
 }
 
 void Simulation::remove_particle(Index i) {
-  refuse_if_distributed(dom_ != nullptr, ready_, "removing a particle");
+  if (is_ghost(i)) throw std::logic_error("remove_particle: a ghost is removed on its owner");
   ps_.mark_removed(i);
   structure_changed_ = true;
 }
@@ -419,7 +414,8 @@ void Simulation::refresh_lists() {
   // particles are searched for against the last build's grid, the removed ones dropped
   // (NeighborList::update). A build follows when the displacement check asks for one.
   const std::size_t nb = nl_.num_particles();
-  bool incremental = cfg_.list_updates && !walls_changed_ && nb > 0 && nb <= ps_.size();
+  // distributed: a build with its exchange (by rule 3 of docs/mpi.md the results are the same)
+  bool incremental = !dom_ && cfg_.list_updates && !walls_changed_ && nb > 0 && nb <= ps_.size();
   for (std::size_t k = 0; incremental && k < to_last_build_.size(); ++k)
     incremental = to_last_build_[k] == (k < nb ? static_cast<Index>(k) : NeighborList::kNone);
   if (!incremental) {
@@ -449,7 +445,7 @@ void Simulation::step() {
     slot += std::chrono::duration<double>(now - last).count();
     last = now;
   };
-  if (structure_changed_) refresh_lists(); // particles added or removed between steps
+  if (changes_pending()) refresh_lists(); // particles added or removed between steps
   lap(times_.lists);
   const std::size_t n = owned(); // MPI: ghosts move with their owner's updates
   const double dt = cfg_.dt, hdt = 0.5 * dt;
@@ -573,7 +569,7 @@ void Simulation::step() {
     hook_->after_step(*this);
     // particles the hook added or removed get their lists now, at a fixed point of the step,
     // so a checkpoint written between steps never holds pending changes
-    if (structure_changed_) refresh_lists();
+    if (changes_pending()) refresh_lists();
     if (replacing_) {
       replaced_work_ += energy_before_replacement_ - mechanical_energy();
       replacing_ = false;
@@ -611,16 +607,27 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
   ar(time_);
   ar.template as<std::uint64_t>(steps_);
   ar(cfg_.skin);
-  ps_.serialize(ar);
   // the list: reference positions, build counter and every contact history by id
   std::vector<Vec3> x0;
   std::uint64_t builds = 0;
   std::vector<PairHistory> ph;
   std::vector<WallHistory> wh;
   if constexpr (!reading) {
-    x0.assign(nl_.reference_positions(), nl_.reference_positions() + ps_.size());
     builds = nl_.stats().builds;
-    nl_.export_history(ps_, ph, wh);
+    if (dom_) {
+      // distributed: one process's checkpoint, particles by id, that any rank count reads;
+      // the lists count as built now (with exact sums, when they were built changes nothing)
+      ParticleStore all = gathered_particles();
+      all.serialize(ar);
+      x0.assign(all.x(), all.x() + all.size());
+      gather_history(ph, wh);
+    } else {
+      ps_.serialize(ar);
+      x0.assign(nl_.reference_positions(), nl_.reference_positions() + ps_.size());
+      nl_.export_history(ps_, ph, wh);
+    }
+  } else {
+    ps_.serialize(ar);
   }
   ar.vec(x0);
   if constexpr (reading)
@@ -671,8 +678,9 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
     walls_ = std::move(read);
   }
   serialize_parts(ar);
-  std::vector<Index> wall_counts, wall_elems;
-  if constexpr (!reading) nl_.export_wall_list(wall_counts, wall_elems);
+  std::vector<Index> wall_counts, wall_elems; // none: built at the restart
+  if constexpr (!reading)
+    if (!dom_) nl_.export_wall_list(wall_counts, wall_elems);
   ar.vec(wall_counts);
   ar.vec(wall_elems);
   if constexpr (reading) {
@@ -680,6 +688,11 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
     for (std::size_t i = 0; i < ps_.size(); ++i)
       if (ps_.material()[i] >= mats_.size()) ar.fail("particle material outside the material table");
     rebuild_pair_table();
+    if (dom_) { // each rank keeps its region's particles and builds its lists now
+      restart_distributed(ph, wh);
+      nl_.set_counters(wall_builds, updates);
+      return;
+    }
     // the lists are rebuilt at the positions of the original last build, so they, the cross
     // slots and the next rebuild time are exactly those of the run that wrote the checkpoint
     nl_ = NeighborList(neighbor_config());
@@ -705,7 +718,6 @@ template void Simulation::serialize_state(Writer&);
 template void Simulation::serialize_state(Reader&);
 
 void Simulation::save_state(BinaryWriter& w) const {
-  refuse_if_distributed(dom_ != nullptr, true, "a checkpoint");
   Writer ar(w);
   const_cast<Simulation*>(this)->serialize_state(ar); // a Writer only reads
 }

@@ -3,6 +3,7 @@
 /// The simulation: particles, walls, materials, neighbour lists and the step loop.
 /// `Simulation::step()` is the one place that shows the order of operations.
 #include <array>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <string>
@@ -95,9 +96,13 @@ public:
   const NeighborList& neighbors() const { return nl_; }
 
   /// Adds a particle of a named material (density from the material). Safe at run time.
+  /// In a distributed run every rank makes the same calls (a feeder, a breakage event): the
+  /// rank whose region holds the position adds it, the others only advance the id counter, so
+  /// that ids agree, and return NeighborList::kNone.
   Index add_particle(ParticleInit p, const std::string& material);
   Index add_particle(ParticleInit p);
   /// Removes a particle at run time; its contacts end, other ids and histories are kept.
+  /// In a distributed run, only an owned particle (not a ghost), on its owner.
   void remove_particle(Index i);
 
   /// Infinite plane through `point` with `normal` pointing to the particle side.
@@ -223,8 +228,47 @@ public:
   /// every list build. Turns exact sums on, which make results bitwise the same on any number
   /// of ranks. Particles must not be added or removed during a distributed run (feeders,
   /// breakage, sinks: not yet).
-  void distribute(Comm& comm);
+  /// `domain_lo`, `domain_hi` (optional): the box the particles live in. With it the
+  /// bisection also weighs a coarse lattice of the box lightly, so that a run that starts with
+  /// few particles or none (a feeder fills it) can still be split; the cuts follow the
+  /// particles as they come.
+  void distribute(Comm& comm, Vec3 domain_lo = {}, Vec3 domain_hi = {});
   [[nodiscard]] bool distributed() const { return dom_ != nullptr; }
+  /// Whether index i holds a ghost: a copy of another rank's particle (never on one process).
+  /// Particles added since the last list build come after the ghosts and are owned.
+  [[nodiscard]] bool is_ghost(std::size_t i) const { return i >= ghost_begin_ && i < ghost_end_; }
+  /// This process writes the run's files: rank 0, or the only process.
+  [[nodiscard]] bool root() const;
+  [[nodiscard]] int ranks() const;
+  // Collectives over the ranks: the identity on one process. Every rank calls them alike.
+  [[nodiscard]] bool any_rank(bool v) const;
+  [[nodiscard]] std::uint64_t sum_ranks(std::uint64_t v) const;
+  /// Every rank's bytes, in rank order (MPI_Allgatherv).
+  [[nodiscard]] std::vector<std::byte> gather_bytes(std::span<const std::byte> local) const;
+  /// Every rank's records of a trivially copyable type, in rank order.
+  template <class T> [[nodiscard]] std::vector<T> gather_all(std::span<const T> local) const {
+    if (!dom_) return {local.begin(), local.end()};
+    const std::vector<std::byte> b = gather_bytes(std::as_bytes(local));
+    std::vector<T> out(b.size() / sizeof(T));
+    std::memcpy(out.data(), b.data(), out.size() * sizeof(T));
+    return out;
+  }
+  /// Particles in the system (not removed), over all ranks.
+  [[nodiscard]] std::uint64_t live_particles() const;
+  /// Their mass, summed in a fixed order (exact sums: exactly, over ranks too) [kg].
+  [[nodiscard]] double live_mass() const;
+  struct Sphere {
+    ParticleId id;
+    Vec3 x;
+    double r;
+  };
+  /// The live particles whose spheres reach into the box [lo, hi], of every rank, sorted by id
+  /// (a collective when distributed): what a feeder must not overlap.
+  [[nodiscard]] std::vector<Sphere> spheres_in_box(Vec3 lo, Vec3 hi) const;
+  /// Every live particle of every rank with all its fields, sorted by id, in a new store (a
+  /// collective when distributed): on rank 0 only (frames, final particles, checkpoints; the
+  /// other ranks get an empty store), or with `everywhere` on every rank (measurements).
+  [[nodiscard]] ParticleStore gathered_particles(bool everywhere = false) const;
   /// Particles this rank owns: indices [0, owned()); the rest of the store are ghosts.
   [[nodiscard]] std::size_t owned() const;
   /// Particles over all ranks.
@@ -273,6 +317,14 @@ private:
   void add_ghosts(LevelBase base);
   void update_ghosts();
   void import_migrant_history();
+  /// A checkpoint read on every rank (all particles): each keeps its region's and builds its
+  /// lists, with the checkpoint's histories (a checkpoint does not depend on the rank count).
+  void restart_distributed(const std::vector<PairHistory>& pairs, const std::vector<WallHistory>& walls);
+  /// Particles added or removed on any rank since the lists were built.
+  [[nodiscard]] bool changes_pending() const;
+  [[nodiscard]] bool owns_position(Vec3 x) const;
+  /// Every rank's contact histories on rank 0, without duplicates (a pair across ranks is on both).
+  void gather_history(std::vector<PairHistory>& pairs, std::vector<WallHistory>& walls) const;
   void reduce_exact(std::span<Fixed> v) const;
   [[nodiscard]] double reduce_max(double v) const;
   [[nodiscard]] std::uint64_t reduce_count(std::uint64_t v) const;
@@ -334,6 +386,7 @@ private:
   std::vector<double> roll_loss_chunk_; ///< per chunk: rotational energy the implicit rolling friction took [J]
   StepHook* hook_ = nullptr;
   std::shared_ptr<DomainState> dom_; ///< MPI: this rank's share of the domain (null: one process)
+  std::size_t ghost_begin_ = 0, ghost_end_ = 0; ///< MPI: the ghosts' indices
   bool timing_ = false;
   StepTimes times_;
   struct FragmentDamping {

@@ -30,6 +30,7 @@
 #include "rubble/io/archive.hpp"
 #include "rubble/io/vtk_writer.hpp"
 #include "rubble/io/xyz_reader.hpp"
+#include "rubble/parallel/comm.hpp"
 #include "rubble/study/machine.hpp"
 
 namespace rubble {
@@ -114,8 +115,14 @@ void ScenarioRun::build() {
   cfg.force_dt = sc_.force_dt;
   cfg.skin = sc_.skin > 0 ? sc_.skin : default_skin(rmin);
   cfg.list_updates = sc_.list_updates;
+  if (opt_.distributed) {
+    // exact sums make the results independent of the rank count; the scenario (and so the
+    // checkpoint's fingerprint) says so, as a one-process run with them would
+    sc_.exact_sums = true;
+  }
   cfg.exact_sums = sc_.exact_sums;
   sim_ = std::make_unique<Simulation>(sc_.materials, cfg);
+  if (opt_.distributed) sim_->distribute(Comm::world(), sc_.domain_min, sc_.domain_max);
   build_machine(*sim_, sc_);
   sim_->enable_energy_audit();
   for (std::size_t k = 0; k < files.size(); ++k) load_xyz(*sim_, files[k], sc_.particles[k].file, sc_.particles[k].material);
@@ -195,21 +202,16 @@ void ScenarioRun::check_fragment_time_step() {
   }
 }
 
-double ScenarioRun::mass_in_system() const {
-  const ParticleStore& ps = sim_->particles();
-  double m = 0;
-  for (std::size_t i = 0; i < ps.size(); ++i)
-    if (!ps.removed(static_cast<Index>(i))) m += ps.mass()[i];
-  return m;
-}
+double ScenarioRun::mass_in_system() const { return sim_->live_mass(); }
 
 void ScenarioRun::apply_sinks() {
   const ParticleStore& ps = sim_->particles();
   const Vec3 lo = sc_.domain_min, hi = sc_.domain_max;
   const double t = sim_->time();
+  std::vector<ProductRecord> out;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const auto ii = static_cast<Index>(i);
-    if (ps.removed(ii)) continue;
+    if (ps.removed(ii) || sim_->is_ghost(i)) continue; // MPI: on the owner
     const Vec3 x = ps.x()[i];
     std::int32_t hit = -2;
     if (x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y || x.z < lo.z || x.z > hi.z) hit = -1;
@@ -221,19 +223,24 @@ void ScenarioRun::apply_sinks() {
       if (in) hit = static_cast<std::int32_t>(k);
     }
     if (hit == -2) continue;
-    ProductRecord r{ps.id()[i], 2.0 * ps.radius()[i], ps.mass()[i], t, ps.material()[i], hit};
-    product_.push_back(r);
-    if (hit >= 0) sink_mass_[static_cast<std::size_t>(hit)] += r.mass;
-    else lost_mass_ += r.mass;
+    out.push_back({ps.id()[i], 2.0 * ps.radius()[i], ps.mass()[i], t, ps.material()[i], hit});
     sim_->remove_particle(ii);
+  }
+  // the step's product in id order (every rank's, when distributed): the record and the sink
+  // masses' sums then depend on the particles alone, not on their numbering or ranks
+  std::vector<ProductRecord> all = sim_->distributed() ? sim_->gather_all(std::span<const ProductRecord>(out)) : std::move(out);
+  std::sort(all.begin(), all.end(), [](const ProductRecord& a, const ProductRecord& b) { return a.id < b.id; });
+  for (const ProductRecord& r : all) {
+    product_.push_back(r);
+    if (r.sink >= 0) sink_mass_[static_cast<std::size_t>(r.sink)] += r.mass;
+    else lost_mass_ += r.mass;
   }
 }
 
 void ScenarioRun::record_row() {
   TimeseriesRow row;
   row.time = sim_->time();
-  const ParticleStore& ps = sim_->particles();
-  row.particles = ps.size() - ps.removed_count();
+  row.particles = sim_->live_particles();
   row.mass_system = mass_in_system();
   for (const auto& f : feeders_) {
     row.mass_fed += f.fed_mass();
@@ -253,7 +260,9 @@ void ScenarioRun::record_row() {
   const auto parts = sample_parts(*sim_);
   part_rows_.insert(part_rows_.end(), parts.begin(), parts.end());
   if (measure_) {
-    measure_->sample(*sim_);
+    // exact sums (every distributed run): over the particles in id order, every rank's
+    if (sim_->config().exact_sums) measure_->sample(*sim_, sim_->gathered_particles(true));
+    else measure_->sample(*sim_);
     const auto cols = measure_->columns();
     measure_rows_.insert(measure_rows_.end(), cols.begin(), cols.end());
   }
@@ -283,13 +292,20 @@ void ScenarioRun::write_frame() {
   if (!sc_.output.vtk) return;
   const std::string name = fmt::format("particles_{:06d}.vtu", frame_);
   std::vector<VtkArray> extra;
-  const ParticleStore& ps = sim_->particles();
+  // MPI: every rank's particles, by id, written by rank 0 (one process: the store as it is)
+  std::optional<ParticleStore> gathered;
+  if (sim_->distributed()) gathered = sim_->gathered_particles();
+  frame_times_.push_back(sim_->time());
+  if (!sim_->root()) {
+    ++frame_;
+    return;
+  }
+  const ParticleStore& ps = gathered ? *gathered : sim_->particles();
   for (const auto& f : sc_.output.fields) {
     if (f == "force") extra.push_back(VtkArray::vectors("force", {ps.f(), ps.size()}));
     if (f == "torque") extra.push_back(VtkArray::vectors("torque", {ps.t(), ps.size()}));
   }
   write_particles_vtu(path(name), ps, extra);
-  frame_times_.push_back(sim_->time());
   PvdSeries pvd(path("particles.pvd"));
   for (std::size_t k = 0; k < frame_times_.size(); ++k)
     pvd.add(frame_times_[k], fmt::format("particles_{:06d}.vtu", k));
@@ -307,6 +323,7 @@ void ScenarioRun::write_frame() {
 }
 
 void ScenarioRun::write_tables() const {
+  if (!sim_->root()) return; // MPI: every rank holds the same tables; rank 0 writes them
   std::string ts = "time_s,particles,mass_system_kg,mass_fed_kg,mass_sinks_kg,mass_lost_kg,kinetic_J,contacts,"
                    "wall_contacts,list_builds,feed_short_events,breakage_events,damage_events,fines_mass_kg,"
                    "breakage_energy_J,elastic_J,dissipated_J,drive_work_J,replaced_J" +
@@ -552,7 +569,9 @@ template <class Archive> void ScenarioRun::serialize_checkpoint(Archive& ar, con
 void ScenarioRun::write_checkpoint() const {
   BinaryWriter w;
   Writer ar(w);
+  // MPI: every rank takes part (the particles and histories are gathered); rank 0 writes
   const_cast<ScenarioRun*>(this)->serialize_checkpoint(ar, path("checkpoint.rbk")); // a Writer only reads
+  if (!sim_->root()) return;
   const auto& b = w.bytes();
   const std::uint32_t crc = crc_of(b.data(), b.size());
   AtomicFile f(path("checkpoint.rbk"));
@@ -609,12 +628,14 @@ RunResult ScenarioRun::run() {
   }
   // the folder only once everything has been read and set up: a refused input leaves nothing
   std::error_code ec;
-  fs::create_directories(opt_.out_dir, ec);
-  if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", opt_.out_dir, ec.message()));
+  const bool root = sim_->root(); // MPI: rank 0 writes and reports
+  if (root) fs::create_directories(opt_.out_dir, ec);
+  if (sim_->any_rank(static_cast<bool>(ec)))
+    throw InputError(fmt::format("{}: cannot create the output folder: {}", opt_.out_dir, ec.message()));
   // geometry: one file when nothing moves and no wear is recorded, else one per frame
   walls_per_frame_ = sc_.output.vtk && (sim_->wear_enabled() || std::any_of(sim_->parts().begin(), sim_->parts().end(),
                                                                              [](const Part& p) { return p.moving; }));
-  if (sc_.output.vtk && !walls_per_frame_) write_walls_vtu(path("walls.vtu"), *sim_, sc_.domain_min, sc_.domain_max);
+  if (sc_.output.vtk && !walls_per_frame_ && root) write_walls_vtu(path("walls.vtu"), *sim_, sc_.domain_min, sc_.domain_max);
   if (opt_.restart.empty()) {
     record_row();
     write_frame();
@@ -622,6 +643,7 @@ RunResult ScenarioRun::run() {
   }
 
   const bool tty = isatty(STDOUT_FILENO) != 0;
+  const bool quiet = opt_.quiet || !root;
   const auto t0 = std::chrono::steady_clock::now();
   auto last_print = t0;
   const std::uint64_t step0 = sim_->steps();
@@ -635,7 +657,7 @@ RunResult ScenarioRun::run() {
     for (auto& f : feeders_) {
       const FeedEventReport rep = f.update(*sim_, t);
       for (const FeedFines& ff : rep.fines) breakage_->add_feed_fines(ff.diameter, ff.mass);
-      if (rep.owed_mass > 0 && f.state().short_events > warned_short_ && !opt_.quiet) {
+      if (rep.owed_mass > 0 && f.state().short_events > warned_short_ && !quiet) {
         // one warning per 100 short events keeps a long run's log readable
         if (warned_short_ == 0 || f.state().short_events >= warned_short_ + 100) {
           fmt::print(stderr, "{}warning: feed '{}' at t = {:.3f} s: the region is too full to take the requested "
@@ -646,7 +668,7 @@ RunResult ScenarioRun::run() {
       }
     }
     apply_sinks();
-    ps_sum += static_cast<double>(sim_->particles().size());
+    ps_sum += static_cast<double>(sim_->owned()); // MPI: summed over ranks at the end
     sim_->step();
     // one clock reading after the step, for the governor, the breakage timing and the progress line
     const auto now = std::chrono::steady_clock::now();
@@ -659,7 +681,10 @@ RunResult ScenarioRun::run() {
     // rebuild for all of them: the time from the hook's return to here is that rebuild
     if (breakage_ && breakage_->timing().replaced_last_step)
       rebuild_after_breakage_s_ += std::chrono::duration<double>(now - breakage_->timing().last_end).count();
-    if (measure_) measure_->after_step(*sim_);
+    if (measure_) {
+      if (sim_->config().exact_sums) measure_->after_step(*sim_, sim_->gathered_particles(true));
+      else measure_->after_step(*sim_);
+    }
     // a stand whose measurement is complete (`end_run`, an incline's onset) ends here: the rest
     // of its time would measure nothing
     const bool measured = ended_by_measurement();
@@ -670,7 +695,8 @@ RunResult ScenarioRun::run() {
       write_tables();
       next_output_ += static_cast<double>(out_every);
     }
-    const bool stop = opt_.stop_flag && opt_.stop_flag->load();
+    // MPI: a signal reaches the ranks at different steps; they stop at the same one
+    const bool stop = sim_->any_rank(opt_.stop_flag && opt_.stop_flag->load());
     if ((ckpt_every > 0 && static_cast<double>(s) >= next_checkpoint_) || stop) {
       if (ckpt_every > 0 && static_cast<double>(s) >= next_checkpoint_) next_checkpoint_ += static_cast<double>(ckpt_every);
       write_tables();
@@ -682,25 +708,27 @@ RunResult ScenarioRun::run() {
     }
     if (measured) break;
     const double since = std::chrono::duration<double>(now - last_print).count();
-    if (!opt_.quiet && (since > (tty ? 0.25 : 10.0) || s == total_steps)) {
+    if (!quiet && (since > (tty ? 0.25 : 10.0) || s == total_steps)) {
       last_print = now;
       const double el = std::chrono::duration<double>(now - t0).count();
       const double frac = static_cast<double>(s - step0) / static_cast<double>(std::max<std::uint64_t>(1, total_steps - step0));
       const std::string line = fmt::format("t = {:.4f}/{:.4f} s ({:5.1f} %)  {} particles  {:.3g} particle-steps/s  ETA {}",
                                            sim_->time(), sc_.end, 100.0 * static_cast<double>(s) / static_cast<double>(total_steps),
-                                           sim_->particles().size(), el > 0 ? ps_sum / el : 0.0,
+                                           rows_.empty() ? 0 : rows_.back().particles,
+                                           el > 0 ? ps_sum * sim_->ranks() / el : 0.0,
                                            fmt_eta(frac > 0 ? el * (1 - frac) / frac : 0));
       if (tty) fmt::print("\r{:<100}", line);
       else fmt::print("{}\n", line);
       std::fflush(stdout);
     }
   }
-  if (tty && !opt_.quiet) fmt::print("\n");
+  if (tty && !quiet) fmt::print("\n");
+  if (sim_->distributed()) ps_sum = static_cast<double>(sim_->sum_ranks(static_cast<std::uint64_t>(ps_sum)));
   if (threads_now != governor_.max_threads()) set_omp_threads(governor_.max_threads());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_tables();
   if (stopped) {
-    if (!opt_.quiet) fmt::print("stopped at t = {:.4f} s; checkpoint {}\n", sim_->time(), path("checkpoint.rbk"));
+    if (!quiet) fmt::print("stopped at t = {:.4f} s; checkpoint {}\n", sim_->time(), path("checkpoint.rbk"));
   } else {
     write_checkpoint();
   }
@@ -717,7 +745,11 @@ RunResult ScenarioRun::run() {
 void ScenarioRun::write_final_particles() const {
   // a particle file another scenario can start from (a settled bed): every particle in the
   // system at the end, with its material and velocity, positions to 1e-9 m
-  const ParticleStore& ps = sim_->particles();
+  // MPI: every rank's particles, by id, written by rank 0
+  std::optional<ParticleStore> gathered;
+  if (sim_->distributed()) gathered = sim_->gathered_particles();
+  if (!sim_->root()) return;
+  const ParticleStore& ps = gathered ? *gathered : sim_->particles();
   std::string t = fmt::format("# {} at t = {} s: id x y z radius material vx vy vz\n", sc_.name, sim_->time());
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.removed(static_cast<Index>(i))) continue;
@@ -765,12 +797,22 @@ ScenarioRun::FinalSizes ScenarioRun::final_sizes() const {
       pd.push_back(d);
       pm.push_back(m);
     }
+  // what is in the system, in id order (every rank's when distributed): the PSD's sums then
+  // do not depend on the numbering or the ranks
+  struct Sized {
+    ParticleId id;
+    double d, m;
+  };
+  std::vector<Sized> mine;
   const ParticleStore& ps = sim_->particles();
   for (std::size_t i = 0; i < ps.size(); ++i)
-    if (!ps.removed(static_cast<Index>(i))) {
-      sd.push_back(2 * ps.radius()[i]);
-      smass.push_back(ps.mass()[i]);
-    }
+    if (!ps.removed(static_cast<Index>(i)) && !sim_->is_ghost(i)) mine.push_back({ps.id()[i], 2 * ps.radius()[i], ps.mass()[i]});
+  std::vector<Sized> all = sim_->gather_all(std::span<const Sized>(mine));
+  std::sort(all.begin(), all.end(), [](const Sized& a, const Sized& b) { return a.id < b.id; });
+  for (const Sized& q : all) {
+    sd.push_back(q.d);
+    smass.push_back(q.m);
+  }
   if (fd.empty()) { // no feed: the initial particles are the feed
     fd = sd;
     fm = smass;
@@ -878,6 +920,7 @@ void ScenarioRun::add_performance_summary(nlohmann::json& summary, double wall_s
   summary["wall_time_s"] = wall_s;
   summary["particle_steps_per_s"] = wall_s > 0 ? particle_steps / wall_s : 0.0;
   summary["threads"] = opt_.threads;
+  summary["ranks"] = sim_->ranks(); // MPI ranks (1: one process)
   const NeighborStats& ls = sim_->neighbors().stats();
   summary["lists"] = {{"builds", ls.builds}, {"updates", ls.updates}, {"wall_builds", ls.wall_builds}};
   if (governor_.max_threads() > 1)
@@ -910,7 +953,6 @@ nlohmann::json ScenarioRun::parts_json() const {
 nlohmann::json ScenarioRun::summary_json(double wall_s, bool completed, double particle_steps,
                                          const FinalPsds& psd) const {
   nlohmann::json summary;
-  const ParticleStore& ps = sim_->particles();
   summary["scenario"] = sc_.name;
   summary["file"] = sc_.file;
   summary["completed"] = completed;
@@ -919,7 +961,7 @@ nlohmann::json ScenarioRun::summary_json(double wall_s, bool completed, double p
   summary["ended_by"] = !completed ? "signal" : ended_by_measurement() ? "measurement" : "end";
   summary["steps"] = sim_->steps();
   summary["time_step_s"] = sc_.dt;
-  summary["particles"] = ps.size() - ps.removed_count();
+  summary["particles"] = sim_->live_particles();
   summary["mass_balance_kg"] = mass_balance_json();
   if (breakage_) summary["breakage"] = breakage_json(wall_s);
   add_size_summary(summary, psd);
@@ -943,6 +985,7 @@ void ScenarioRun::write_psd_csv(const FinalPsds& psd) const {
 void ScenarioRun::write_final(double wall_s, bool completed, double particle_steps) {
   const FinalPsds psd = final_psds(final_sizes(), sc_.analysis.sieve_anchor);
   const nlohmann::json summary = summary_json(wall_s, completed, particle_steps, psd);
+  if (!sim_->root()) return;
   write_psd_csv(psd);
   write_file_atomic(path("summary.json"), summary.dump(2) + "\n");
 }

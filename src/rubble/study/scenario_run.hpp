@@ -32,6 +32,9 @@ struct RunOptions {
   /// With threads > 1: a ThreadGovernor may run at one thread while that is faster (a shared
   /// machine); results do not depend on it.
   bool adapt_threads = false;
+  /// Split the run over the ranks of MPI_COMM_WORLD (under mpirun; docs/mpi.md). Exact sums
+  /// are then on, and results are bitwise the same for any rank count. Rank 0 writes the files.
+  bool distributed = false;
 };
 
 /// A particle that left through a sink (or the domain).
