@@ -121,11 +121,14 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
   // MPI: every rank gets every rank's events and replays them alike (ids, ledger, totals); the
   // owner of each mother removes it, the owner of each fragment's position adds it
   const bool distributed = sim.distributed();
-  totals_.damage_events += distributed ? sim.sum_ranks(damaged) : damaged;
-  if (distributed) {
-    if (!sim.any_rank(!breaking.empty())) return 0;
-    breaking = sim.gather_all(std::span<const Mother>(breaking));
+  if (distributed) { // one reduction for both counts; the gather only when something broke
+    std::uint64_t counts[2] = {damaged, breaking.size()};
+    sim.sum_ranks(counts);
+    damaged = counts[0];
+    if (counts[1] > 0) breaking = sim.gather_all(std::span<const Mother>(breaking));
   }
+  totals_.damage_events += damaged;
+  if (breaking.empty()) return 0;
   // with exact sums, the events in the order of the mothers' ids, not of their indices: the
   // fragments' ids, the ledger's and the totals' sums then depend on the particles alone, not
   // on their numbering nor on the MPI ranks

@@ -176,6 +176,31 @@ std::vector<std::byte> Comm::allgatherv(std::span<const std::byte> local,
   return out;
 }
 
+std::vector<std::vector<std::byte>> Comm::alltoallv(const std::vector<std::vector<std::byte>>& send,
+                                                    std::span<const std::size_t> recv_bytes) {
+  if (send.size() != static_cast<std::size_t>(size_) || recv_bytes.size() != send.size())
+    throw CommError("Comm::alltoallv: " + std::to_string(send.size()) + " messages and " +
+                    std::to_string(recv_bytes.size()) + " sizes for " + std::to_string(size_) + " ranks");
+  if (serial()) return send;
+  const auto p = static_cast<std::size_t>(size_);
+  std::vector<std::uint64_t> sn(p), rn(recv_bytes.begin(), recv_bytes.end());
+  for (std::size_t r = 0; r < p; ++r) sn[r] = send[r].size();
+  const std::uint64_t stotal = std::accumulate(sn.begin(), sn.end(), std::uint64_t{0});
+  const std::uint64_t rtotal = std::accumulate(rn.begin(), rn.end(), std::uint64_t{0});
+  if (stotal > kMaxMessageBytes || rtotal > kMaxMessageBytes)
+    throw CommError("Comm::alltoallv: more than " + std::to_string(kMaxMessageBytes) + " bytes (MPI counts are int)");
+  std::vector<int> sc, sd, rc, rd;
+  int_counts(sn, sc, sd);
+  int_counts(rn, rc, rd);
+  std::vector<std::byte> sbuf(stotal), rbuf(rtotal);
+  for (std::size_t r = 0; r < p; ++r)
+    if (!send[r].empty()) std::memcpy(sbuf.data() + sd[r], send[r].data(), send[r].size());
+  MPI_Alltoallv(sbuf.data(), sc.data(), sd.data(), MPI_BYTE, rbuf.data(), rc.data(), rd.data(), MPI_BYTE, comm_);
+  std::vector<std::vector<std::byte>> out(p);
+  for (std::size_t r = 0; r < p; ++r) out[r].assign(rbuf.begin() + rd[r], rbuf.begin() + rd[r] + rc[r]);
+  return out;
+}
+
 std::vector<std::byte> Comm::gatherv(std::span<const std::byte> local, int root) {
   if (root < 0 || root >= size_) throw CommError("Comm::gatherv: root " + std::to_string(root) + " out of range");
   if (serial()) return {local.begin(), local.end()};
@@ -307,6 +332,13 @@ std::vector<std::byte> Comm::allgatherv(std::span<const std::byte> local,
                                         std::vector<std::size_t>* counts) {
   if (counts) counts->assign(1, local.size());
   return {local.begin(), local.end()};
+}
+
+std::vector<std::vector<std::byte>> Comm::alltoallv(const std::vector<std::vector<std::byte>>& send,
+                                                    std::span<const std::size_t> recv_bytes) {
+  if (send.size() != 1 || recv_bytes.size() != 1)
+    throw CommError("Comm::alltoallv: " + std::to_string(send.size()) + " messages for 1 rank");
+  return send;
 }
 
 std::vector<std::byte> Comm::gatherv(std::span<const std::byte> local, int root) {

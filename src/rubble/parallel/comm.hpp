@@ -102,6 +102,10 @@ public:
   /// send[r] goes to rank r (send.size() must be size()); returns what each rank sent to
   /// this one, indexed by source rank.
   std::vector<std::vector<std::byte>> alltoallv(const std::vector<std::vector<std::byte>>& send);
+  /// The same when each rank already knows what it receives: recv_bytes[r] from rank r (the
+  /// ghost updates between builds). One MPI call instead of three; a wrong size is a bug.
+  std::vector<std::vector<std::byte>> alltoallv(const std::vector<std::vector<std::byte>>& send,
+                                                std::span<const std::size_t> recv_bytes);
   /// `data` of rank `root` replaces `data` on every rank (resized to fit).
   void bcast(std::vector<std::byte>& data, int root = 0);
 

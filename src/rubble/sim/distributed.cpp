@@ -328,7 +328,12 @@ void Simulation::update_ghosts() {
     }
     d.stats.update_bytes += o.size();
   }
-  const auto in = comm.alltoallv(out);
+  // what each rank sends is fixed between builds: the sizes need no exchange
+  std::vector<std::size_t> expect(static_cast<std::size_t>(R));
+  for (int s = 0; s < R; ++s)
+    expect[static_cast<std::size_t>(s)] =
+        (d.recv_begin[static_cast<std::size_t>(s) + 1] - d.recv_begin[static_cast<std::size_t>(s)]) * 3 * sizeof(Vec3);
+  const auto in = comm.alltoallv(out, expect);
   for (int s = 0; s < R; ++s) {
     const auto& buf = in[static_cast<std::size_t>(s)];
     const std::size_t g0 = d.n_owned + d.recv_begin[static_cast<std::size_t>(s)];
@@ -375,6 +380,12 @@ bool Simulation::root() const { return !dom_ || dom_->comm->root(); }
 int Simulation::ranks() const { return dom_ ? dom_->comm->size() : 1; }
 bool Simulation::any_rank(bool v) const { return dom_ ? dom_->comm->any(v) : v; }
 std::uint64_t Simulation::sum_ranks(std::uint64_t v) const { return reduce_count(v); }
+void Simulation::sum_ranks(std::span<std::uint64_t> v) const {
+  if (!dom_) return;
+  std::vector<int128> w(v.begin(), v.end());
+  dom_->comm->sum_in_place(w);
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = static_cast<std::uint64_t>(w[k]);
+}
 std::vector<std::byte> Simulation::gather_bytes(std::span<const std::byte> local) const {
   if (!dom_) return {local.begin(), local.end()};
   return dom_->comm->allgatherv(local);

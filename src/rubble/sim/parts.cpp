@@ -313,9 +313,21 @@ void Simulation::finish_parts_step(bool advance) {
         wear_[e].volume += to_double(s[2]);
         s = {};
       };
-      if (distributed()) { // every element: other ranks' particles may have touched it
-        reduce_exact(std::span<Fixed>(xwear_.front().data(), 3 * xwear_.size()));
-        for (std::size_t e = 0; e < walls_.size(); ++e) add_step(e);
+      if (distributed()) {
+        // other ranks' particles may have touched an element too: every rank's touched
+        // elements (index and the three sums; few of a mesh's elements a step), added on every
+        // rank in any order (exact sums), then each element's step sum added once
+        std::vector<Fixed> mine;
+        for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) {
+          auto& sum = xwear_[we[k]];
+          if (sum[0] == 0 && sum[1] == 0 && sum[2] == 0) continue; // untouched, or taken already
+          mine.insert(mine.end(), {static_cast<Fixed>(we[k]), sum[0], sum[1], sum[2]});
+          sum = {};
+        }
+        const std::vector<Fixed> all = gather_all(std::span<const Fixed>(mine));
+        for (std::size_t q = 0; q + 3 < all.size(); q += 4)
+          for (int c = 0; c < 3; ++c) xwear_[static_cast<std::size_t>(all[q])][c] += all[q + 1 + c];
+        for (std::size_t q = 0; q + 3 < all.size(); q += 4) add_step(static_cast<std::size_t>(all[q]));
       } else { // only the elements of this step's wall pairs
         for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) add_step(we[k]);
       }

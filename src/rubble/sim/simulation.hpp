@@ -243,6 +243,7 @@ public:
   // Collectives over the ranks: the identity on one process. Every rank calls them alike.
   [[nodiscard]] bool any_rank(bool v) const;
   [[nodiscard]] std::uint64_t sum_ranks(std::uint64_t v) const;
+  void sum_ranks(std::span<std::uint64_t> v) const; ///< each element, in one reduction
   /// Every rank's bytes, in rank order (MPI_Allgatherv).
   [[nodiscard]] std::vector<std::byte> gather_bytes(std::span<const std::byte> local) const;
   /// Every rank's records of a trivially copyable type, in rank order.

@@ -228,7 +228,10 @@ void ScenarioRun::apply_sinks() {
   }
   // the step's product in id order (every rank's, when distributed): the record and the sink
   // masses' sums then depend on the particles alone, not on their numbering or ranks
-  std::vector<ProductRecord> all = sim_->distributed() ? sim_->gather_all(std::span<const ProductRecord>(out)) : std::move(out);
+  // (one reduction in a step without any, the gather only when some rank removed one)
+  std::vector<ProductRecord> all = !sim_->distributed()           ? std::move(out)
+                                   : sim_->any_rank(!out.empty()) ? sim_->gather_all(std::span<const ProductRecord>(out))
+                                                                  : std::vector<ProductRecord>{};
   std::sort(all.begin(), all.end(), [](const ProductRecord& a, const ProductRecord& b) { return a.id < b.id; });
   for (const ProductRecord& r : all) {
     product_.push_back(r);
