@@ -155,64 +155,62 @@ bool Comm::any(bool v) {
   return x != 0;
 }
 
+namespace {
+
+/// Every rank's byte count of a gather, on every rank (so that every rank refuses a message too
+/// long alike).
+std::vector<std::uint64_t> gather_counts(std::uint64_t mine, MPI_Comm comm, int ranks, const char* what) {
+  std::vector<std::uint64_t> n(static_cast<std::size_t>(ranks));
+  MPI_Allgather(&mine, 1, MPI_UINT64_T, n.data(), 1, MPI_UINT64_T, comm);
+  check_message_bytes(std::accumulate(n.begin(), n.end(), std::uint64_t{0}), what);
+  return n;
+}
+
+/// The exchange of alltoallv once each rank knows what it sends (sn) and receives (rn).
+std::vector<std::vector<std::byte>> exchange(const std::vector<std::vector<std::byte>>& send,
+                                             const std::vector<std::uint64_t>& sn,
+                                             const std::vector<std::uint64_t>& rn, MPI_Comm comm) {
+  const std::size_t p = send.size();
+  std::vector<int> sc, sd, rc, rd;
+  int_counts(sn, sc, sd);
+  int_counts(rn, rc, rd);
+  std::vector<std::byte> sbuf(std::accumulate(sn.begin(), sn.end(), std::uint64_t{0})),
+      rbuf(std::accumulate(rn.begin(), rn.end(), std::uint64_t{0}));
+  for (std::size_t r = 0; r < p; ++r)
+    if (!send[r].empty()) std::memcpy(sbuf.data() + sd[r], send[r].data(), send[r].size());
+  MPI_Alltoallv(sbuf.data(), sc.data(), sd.data(), MPI_BYTE, rbuf.data(), rc.data(), rd.data(), MPI_BYTE, comm);
+  std::vector<std::vector<std::byte>> out(p);
+  for (std::size_t r = 0; r < p; ++r) out[r].assign(rbuf.begin() + rd[r], rbuf.begin() + rd[r] + rc[r]);
+  return out;
+}
+
+} // namespace
+
 std::vector<std::byte> Comm::allgatherv(std::span<const std::byte> local,
                                         std::vector<std::size_t>* counts) {
   if (serial()) {
     if (counts) counts->assign(1, local.size());
     return {local.begin(), local.end()};
   }
-  std::vector<std::uint64_t> n(static_cast<std::size_t>(size_));
   const std::uint64_t mine = local.size();
-  MPI_Allgather(&mine, 1, MPI_UINT64_T, n.data(), 1, MPI_UINT64_T, comm_);
-  // every rank sees the same counts, so every rank refuses alike
-  const std::uint64_t total = std::accumulate(n.begin(), n.end(), std::uint64_t{0});
-  check_message_bytes(total, "Comm::allgatherv (all ranks together)");
+  const auto n = gather_counts(mine, comm_, size_, "Comm::allgatherv (all ranks together)");
   std::vector<int> c, displs;
   int_counts(n, c, displs);
-  std::vector<std::byte> out(total);
+  std::vector<std::byte> out(std::accumulate(n.begin(), n.end(), std::uint64_t{0}));
   MPI_Allgatherv(local.data(), static_cast<int>(mine), MPI_BYTE, out.data(), c.data(),
                  displs.data(), MPI_BYTE, comm_);
   if (counts) counts->assign(n.begin(), n.end());
   return out;
 }
 
-std::vector<std::vector<std::byte>> Comm::alltoallv(const std::vector<std::vector<std::byte>>& send,
-                                                    std::span<const std::size_t> recv_bytes) {
-  if (send.size() != static_cast<std::size_t>(size_) || recv_bytes.size() != send.size())
-    throw CommError("Comm::alltoallv: " + std::to_string(send.size()) + " messages and " +
-                    std::to_string(recv_bytes.size()) + " sizes for " + std::to_string(size_) + " ranks");
-  if (serial()) return send;
-  const auto p = static_cast<std::size_t>(size_);
-  std::vector<std::uint64_t> sn(p), rn(recv_bytes.begin(), recv_bytes.end());
-  for (std::size_t r = 0; r < p; ++r) sn[r] = send[r].size();
-  const std::uint64_t stotal = std::accumulate(sn.begin(), sn.end(), std::uint64_t{0});
-  const std::uint64_t rtotal = std::accumulate(rn.begin(), rn.end(), std::uint64_t{0});
-  if (stotal > kMaxMessageBytes || rtotal > kMaxMessageBytes)
-    throw CommError("Comm::alltoallv: more than " + std::to_string(kMaxMessageBytes) + " bytes (MPI counts are int)");
-  std::vector<int> sc, sd, rc, rd;
-  int_counts(sn, sc, sd);
-  int_counts(rn, rc, rd);
-  std::vector<std::byte> sbuf(stotal), rbuf(rtotal);
-  for (std::size_t r = 0; r < p; ++r)
-    if (!send[r].empty()) std::memcpy(sbuf.data() + sd[r], send[r].data(), send[r].size());
-  MPI_Alltoallv(sbuf.data(), sc.data(), sd.data(), MPI_BYTE, rbuf.data(), rc.data(), rd.data(), MPI_BYTE, comm_);
-  std::vector<std::vector<std::byte>> out(p);
-  for (std::size_t r = 0; r < p; ++r) out[r].assign(rbuf.begin() + rd[r], rbuf.begin() + rd[r] + rc[r]);
-  return out;
-}
-
 std::vector<std::byte> Comm::gatherv(std::span<const std::byte> local, int root) {
   if (root < 0 || root >= size_) throw CommError("Comm::gatherv: root " + std::to_string(root) + " out of range");
   if (serial()) return {local.begin(), local.end()};
-  std::vector<std::uint64_t> n(static_cast<std::size_t>(size_));
   const std::uint64_t mine = local.size();
-  // every rank learns the counts, so that every rank refuses a message too long alike
-  MPI_Allgather(&mine, 1, MPI_UINT64_T, n.data(), 1, MPI_UINT64_T, comm_);
-  const std::uint64_t total = std::accumulate(n.begin(), n.end(), std::uint64_t{0});
-  check_message_bytes(total, "Comm::gatherv (all ranks together)");
+  const auto n = gather_counts(mine, comm_, size_, "Comm::gatherv (all ranks together)");
   std::vector<int> c, displs;
   int_counts(n, c, displs);
-  std::vector<std::byte> out(rank_ == root ? total : 0);
+  std::vector<std::byte> out(rank_ == root ? std::accumulate(n.begin(), n.end(), std::uint64_t{0}) : 0);
   MPI_Gatherv(local.data(), static_cast<int>(mine), MPI_BYTE, out.data(), c.data(), displs.data(), MPI_BYTE, root,
               comm_);
   return out;
@@ -236,18 +234,22 @@ std::vector<std::vector<std::byte>> Comm::alltoallv(
                     std::to_string(kMaxMessageBytes) + " bytes (MPI counts are int); this rank "
                     "sends " + std::to_string(stotal) + " and receives " +
                     std::to_string(rtotal));
-  std::vector<int> sc, sd, rc, rd;
-  int_counts(sn, sc, sd);
-  int_counts(rn, rc, rd);
-  std::vector<std::byte> sbuf(stotal), rbuf(rtotal);
-  for (std::size_t r = 0; r < p; ++r)
-    if (!send[r].empty()) std::memcpy(sbuf.data() + sd[r], send[r].data(), send[r].size());
-  MPI_Alltoallv(sbuf.data(), sc.data(), sd.data(), MPI_BYTE, rbuf.data(), rc.data(), rd.data(),
-                MPI_BYTE, comm_);
-  std::vector<std::vector<std::byte>> out(p);
-  for (std::size_t r = 0; r < p; ++r)
-    out[r].assign(rbuf.begin() + rd[r], rbuf.begin() + rd[r] + rc[r]);
-  return out;
+  return exchange(send, sn, rn, comm_);
+}
+
+std::vector<std::vector<std::byte>> Comm::alltoallv(const std::vector<std::vector<std::byte>>& send,
+                                                    std::span<const std::size_t> recv_bytes) {
+  if (send.size() != static_cast<std::size_t>(size_) || recv_bytes.size() != send.size())
+    throw CommError("Comm::alltoallv: " + std::to_string(send.size()) + " messages and " +
+                    std::to_string(recv_bytes.size()) + " sizes for " + std::to_string(size_) + " ranks");
+  if (serial()) return send;
+  std::vector<std::uint64_t> sn(send.size()), rn(recv_bytes.begin(), recv_bytes.end());
+  for (std::size_t r = 0; r < send.size(); ++r) sn[r] = send[r].size();
+  const std::uint64_t stotal = std::accumulate(sn.begin(), sn.end(), std::uint64_t{0});
+  const std::uint64_t rtotal = std::accumulate(rn.begin(), rn.end(), std::uint64_t{0});
+  if (stotal > kMaxMessageBytes || rtotal > kMaxMessageBytes)
+    throw CommError("Comm::alltoallv: more than " + std::to_string(kMaxMessageBytes) + " bytes (MPI counts are int)");
+  return exchange(send, sn, rn, comm_);
 }
 
 void Comm::bcast(std::vector<std::byte>& data, int root) {
