@@ -220,6 +220,7 @@ int run_bench(const BenchOptions& o) {
   cfg.skin = 0.4e-3;
   cfg.gravity = {0, 0, -9.81};
   cfg.exact_sums = o.exact_sums;
+  if (o.chunk > 0) cfg.chunk_size = o.chunk;
   if (std::string why; !parse_rolling_model(o.rolling, cfg.rolling, &why)) throw InputError("--rolling: " + why);
   Simulation sim(std::move(mats), cfg);
   std::optional<Box> file_box;

@@ -26,6 +26,7 @@ struct BenchOptions {
   std::string write; ///< write the final state as `id x y z radius` to this file
   double dt = 1e-5;
   bool exact_sums = false; ///< SimConfig::exact_sums
+  std::size_t chunk = 0;   ///< SimConfig::chunk_size (0: its default)
 };
 int run_bench(const BenchOptions& o);
 

@@ -150,6 +150,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"off", "cdt", "cdt_edem", "cdt_liggghts", "cdt_relative", "epsd", "epsd2"}));
   b->add_option("--write", bench.write, "write the final state (id x y z radius) to this file");
   b->add_flag("--exact-sums", bench.exact_sums, "order-independent fixed-point sums (contact.exact_sums)");
+  b->add_option("--chunk", bench.chunk, "particles per force chunk (default 2048; results depend on it, not on threads)")
+      ->check(CLI::PositiveNumber);
   b->add_option("--dt", bench.dt, "time step [s] (the reference case uses 1e-5)")->check(positive_number());
 
   rubble::app::StudyCliOptions study;
