@@ -17,6 +17,7 @@
 #include "rubble/core/random.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/xyz_reader.hpp"
+#include "rubble/parallel/comm.hpp"
 #include "rubble/study/calibrate.hpp"
 #include "rubble/study/machine.hpp"
 #include "rubble/study/scenario_run.hpp"
@@ -169,6 +170,9 @@ void probe_setup(const Scenario& sc, const std::string& restart, bool quiet) {
   ro.out_dir = (fs::temp_directory_path() / "rubble-check-unused").string();
   ro.quiet = true;
   ro.restart = restart;
+  // under mpirun, the set-up the distributed run makes: the decomposition over the ranks, and a
+  // checkpoint read and split as a restart on this rank count would
+  ro.distributed = Comm::mpi_active();
   ScenarioRun probe(sc, ro);
   probe.check_setup();
   if (quiet) return;
@@ -290,10 +294,18 @@ int check_file(const std::string& file, const std::vector<std::string>& sets, co
   fmt::print("{}: scenario '{}' is valid\n", file, sc.name);
   const double ps = report_scenario(sc, false);
   probe_setup(sc, restart, false);
-  const double rate = measured_rate(sc);
+  // under mpirun every rank measures at once (as the ranks of the run will share the machine);
+  // the slowest sets the pace
+  Comm& world = Comm::world();
+  Scenario measured = sc;
+  measured.exact_sums = sc.exact_sums || Comm::mpi_active();
+  const double rate = world.min(measured_rate(measured));
   fmt::print("  expected cost: about {:.3g} particle-steps, {:.0f} s at {:.3g} particle-steps/s per core (measured now "
              "on a probe bed{})\n",
              ps, ps / rate, rate, sc.breakage.enabled ? "; breakage adds fragments and costs more" : "");
+  if (world.size() > 1)
+    fmt::print("  on {} ranks: about {:.0f} s at that rate per rank (measured with exact sums, which a distributed run has)\n",
+               world.size(), ps / (rate * world.size()));
   fmt::print("  set-up: everything a run builds before its first step was built and checked\n");
   return 0;
 }

@@ -1,4 +1,5 @@
 // rubble: discrete element method for rock breakage and crushing machines.
+#include <cstdio>
 #include <malloc.h>
 
 #include <cmath>
@@ -198,7 +199,11 @@ int main(int argc, char** argv) {
           "Start it without mpirun, or with -np 1",
           rubble::Comm::world().size()));
     if (r->parsed()) return rubble::app::run_scenario(run);
-    if (c->parsed()) return rubble::app::check_file(check_file, check_sets, check_restart, check_profile);
+    if (c->parsed()) {
+      // under mpirun every rank checks (a scenario: its distributed set-up); rank 0 reports
+      if (!rubble::Comm::world().root() && std::freopen("/dev/null", "w", stdout) == nullptr) return 1;
+      return rubble::app::check_file(check_file, check_sets, check_restart, check_profile);
+    }
     if (p->parsed()) return rubble::app::psd_of_product(psd_file, psd_anchor);
     if (d->parsed()) return rubble::app::run_demo(demo);
     if (b->parsed()) return rubble::app::run_bench(bench);

@@ -58,7 +58,18 @@ add_test(NAME MpiBadUse.checkpoint_of_another_scenario
     '${MPIEXEC_EXECUTABLE}' ${MPIEXEC_NUMPROC_FLAG} 2 ${_oversubscribe} ${MPIEXEC_PREFLAGS} '$<TARGET_FILE:rubble>' run \
     '${PROJECT_SOURCE_DIR}/examples/settling-box.yaml' --restart '${CMAKE_CURRENT_BINARY_DIR}/ckpt-hopper/checkpoint.rbk' \
     --out '${CMAKE_CURRENT_BINARY_DIR}/ckpt-refused'")
-foreach(t more_ranks_than_particles study_on_two_ranks checkpoint_of_another_scenario)
+# a one-process checkpoint without exact sums, continued under mpirun (which has them): refused
+# with the way out, by `run` and by `check` alike
+add_test(NAME MpiBadUse.checkpoint_without_exact_sums
+  COMMAND bash -c "set -e; '$<TARGET_FILE:rubble>' run '${PROJECT_SOURCE_DIR}/examples/settling-box.yaml' --quiet \
+    --set time.end=0.002 --set output.vtk=false --set output.plots=false --out '${CMAKE_CURRENT_BINARY_DIR}/ckpt-double'; \
+    for cmd in 'run --out ${CMAKE_CURRENT_BINARY_DIR}/ckpt-double-refused' check; do \
+      bash '${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.sh' \
+      'the checkpoint was written without exact sums, so it continues on one process' \
+      '${MPIEXEC_EXECUTABLE}' ${MPIEXEC_NUMPROC_FLAG} 2 ${_oversubscribe} ${MPIEXEC_PREFLAGS} '$<TARGET_FILE:rubble>' \$cmd \
+      '${PROJECT_SOURCE_DIR}/examples/settling-box.yaml' --restart '${CMAKE_CURRENT_BINARY_DIR}/ckpt-double/checkpoint.rbk'; \
+      done")
+foreach(t more_ranks_than_particles study_on_two_ranks checkpoint_of_another_scenario checkpoint_without_exact_sums)
   set_tests_properties(MpiBadUse.${t} PROPERTIES LABELS mpi TIMEOUT 60 PROCESSORS 2 ENVIRONMENT "${_mpi_env}")
 endforeach()
 
@@ -85,3 +96,12 @@ add_test(NAME MpiScenario.inclined_plane
 foreach(t settling_box hopper hammer_crusher inclined_plane)
   set_tests_properties(MpiScenario.${t} PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS 2 ENVIRONMENT "${_mpi_env}")
 endforeach()
+
+# `rubble check` under mpirun: the distributed set-up on every rank, one report (rank 0's) with
+# the cost on the ranks
+add_test(NAME MpiCheck.ReportsOnceWithTheRanks
+  COMMAND bash -c "out=$('${MPIEXEC_EXECUTABLE}' ${MPIEXEC_NUMPROC_FLAG} 2 ${_oversubscribe} ${MPIEXEC_PREFLAGS} \
+    '$<TARGET_FILE:rubble>' check '${PROJECT_SOURCE_DIR}/examples/hopper-discharge.yaml') || exit 1; echo \"$out\"; \
+    [ $(grep -c 'is valid' <<< \"$out\") = 1 ] && grep -q 'on 2 ranks: about' <<< \"$out\"")
+set_tests_properties(MpiCheck.ReportsOnceWithTheRanks PROPERTIES LABELS mpi TIMEOUT 120 PROCESSORS 2
+  ENVIRONMENT "${_mpi_env}")

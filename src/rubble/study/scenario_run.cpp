@@ -537,9 +537,19 @@ template <class Archive> void ScenarioRun::serialize_fingerprint(Archive& ar, co
     for (const auto& q : saved)
       if (std::none_of(now.begin(), now.end(), [&](const auto& p) { return p.name == q.name; }))
         diff.push_back(q.name + " (only in the checkpoint)");
+    // exact sums differ most often between a run under mpirun (which has them) and one without
+    std::string hint;
+    for (const auto& d : diff) {
+      if (d == "contact.exact_sums (not in the checkpoint)")
+        hint = "; the checkpoint was written without exact sums, so it continues on one process (no mpirun) without "
+               "contact.exact_sums";
+      if (d == "contact.exact_sums (only in the checkpoint)")
+        hint = "; the checkpoint was written with exact sums, which every run under mpirun has: continue it under "
+               "mpirun (any rank count), or set contact.exact_sums: true";
+    }
     throw InputError(fmt::format("{}: checkpoint was written by a different scenario: {} differ{} (what determines the "
-                                 "trajectory must be the same to restart; the end time and outputs may change)",
-                                 file, fmt::join(diff, ", "), diff.size() == 1 ? "s" : ""));
+                                 "trajectory must be the same to restart; the end time and outputs may change){}",
+                                 file, fmt::join(diff, ", "), diff.size() == 1 ? "s" : "", hint));
   }
 }
 
