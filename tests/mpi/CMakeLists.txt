@@ -87,7 +87,7 @@ add_test(NAME MpiScenario.hopper
 add_test(NAME MpiScenario.hammer_crusher
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario_ranks.sh $<TARGET_FILE:rubble> ${MPIEXEC_EXECUTABLE}
           "${_oversubscribe} ${MPIEXEC_PREFLAGS}" ${PROJECT_SOURCE_DIR}/examples/machines/hammer-crusher.yaml 0.36 0.2
-          "1 2 3 4" 4:2 --set breakage.log=true)
+          "1 2 3 4 2x2" 4:2 --set breakage.log=true)
 # a calibration stand: the inclined plane's onset measurement (every rank's particles, gathered)
 add_test(NAME MpiScenario.inclined_plane
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario_ranks.sh $<TARGET_FILE:rubble> ${MPIEXEC_EXECUTABLE}

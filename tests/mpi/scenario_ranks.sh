@@ -4,6 +4,7 @@
 # restarts on another with the same results.
 #
 # Usage: scenario_ranks.sh RUBBLE MPIEXEC "MPIEXEC_FLAGS" SCENARIO END HALF "R R ..." SAVE:RESUME [--set k=v ...]
+#   R      a rank count (one thread each), or RxT: R ranks of T OpenMP threads
 #   END    the end time of every run [s]; HALF: where the restarted run was saved (a multiple
 #          of output.every, so that the saved run's last row is one of the full run's rows)
 #   SAVE:RESUME  rank counts of the saved and of the continued run (0: one process, no mpirun)
@@ -21,14 +22,16 @@ sets=(--set "time.end=$end" --set output.vtk=false --set output.plots=false --se
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 py=/usr/bin/python3
-run() { # run OUT RANKS [extra args]: RANKS 0 is one process without mpirun
-  local out=$1 n=$2
+run() { # run OUT RANKS [extra args]: RANKS 0 is one process without mpirun; RxT: R ranks of T threads
+  local out=$1 n=$2 t=1
   shift 2
+  if [[ $n == *x* ]]; then t=${n#*x} n=${n%x*}; fi
   if [ "$n" = 0 ]; then
-    "$rubble" run "$scenario" "${sets[@]}" --threads 1 --quiet --out "$work/$out" "$@"
+    "$rubble" run "$scenario" "${sets[@]}" --threads "$t" --quiet --out "$work/$out" "$@"
   else
     # shellcheck disable=SC2086
-    "$mpiexec" -n "$n" $flags "$rubble" run "$scenario" "${sets[@]}" --threads 1 --quiet --out "$work/$out" "$@"
+    "$mpiexec" -n "$n" $flags "$rubble" run "$scenario" "${sets[@]}" --threads "$t" --fixed-threads --quiet \
+      --out "$work/$out" "$@"
   fi
 }
 compare() { # compare A B: A is the reference
@@ -98,8 +101,8 @@ status=0
 for n in $ranks; do
   run "r$n" "$n"
   compare ref "r$n" || status=1
-  "$py" -c "import json,sys; s=json.load(open('$work/r$n/summary.json')); sys.exit(0 if s['ranks']==$n else 1)" ||
-    { echo "r$n: summary.json ranks is not $n"; status=1; }
+  "$py" -c "import json,sys; s=json.load(open('$work/r$n/summary.json')); sys.exit(0 if s['ranks']==${n%x*} else 1)" ||
+    { echo "r$n: summary.json ranks is not ${n%x*}"; status=1; }
 done
 save=${restart%%:*} resume=${restart##*:}
 sets_half=("${sets[@]}" --set "time.end=$half")
