@@ -56,6 +56,7 @@ struct StudyCliOptions {
   std::string profile = "full";
   std::string out;
   int cores = 0;
+  int ranks = 1; ///< MPI ranks a run (--ranks)
   bool quiet = false;
   bool report_only = false;
 };

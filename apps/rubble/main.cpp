@@ -161,6 +161,8 @@ int main(int argc, char** argv) {
   st->add_option("--profile", study.profile, "profile of the study file (default: full, the file as written)");
   st->add_option("--out", study.out, "study folder (default rubble-out/<name>[-<profile>])");
   st->add_option("--cores", study.cores, "core budget (default: the file's cores)")->check(integer_at_least(1));
+  st->add_option("--ranks", study.ranks, "MPI ranks a run: each run under mpiexec -n RANKS (default 1: no MPI)")
+      ->check(integer_at_least(1));
   st->add_flag("--report-only", study.report_only, "run nothing; write the report of the runs that are there");
   st->add_flag("--quiet", study.quiet, "no progress output");
 
@@ -196,7 +198,7 @@ int main(int argc, char** argv) {
     if (rubble::Comm::world().size() > 1 && !r->parsed() && !b->parsed() && !m->parsed() && !p->parsed() && !c->parsed())
       throw rubble::InputError(fmt::format(
           "this command runs on one process; under MPI ({} ranks) `rubble run` and `rubble bench` are distributed. "
-          "Start it without mpirun, or with -np 1",
+          "Start it without mpirun, or with -np 1 (`rubble study --ranks R` runs each of a study's runs on R ranks)",
           rubble::Comm::world().size()));
     if (r->parsed()) return rubble::app::run_scenario(run);
     if (c->parsed()) {

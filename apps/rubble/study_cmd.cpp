@@ -1,11 +1,15 @@
 // `rubble study`: a study file's runs as parallel processes, resumable, and its report.
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
+
+#include <unistd.h>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "rubble/core/error.hpp"
 #include "rubble/study/calibrate.hpp"
 #include "rubble/study/study.hpp"
 
@@ -26,6 +30,20 @@ fs::path self_exe() {
   return exe;
 }
 
+/// The first `name` in a PATH directory that can be run (empty if none).
+std::string find_in_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "";
+  std::size_t a = 0;
+  while (a <= dirs.size()) {
+    const std::size_t b = std::min(dirs.find(':', a), dirs.size());
+    const fs::path p = fs::path(dirs.substr(a, b - a)) / name;
+    if (b > a && ::access(p.c_str(), X_OK) == 0) return p.string();
+    a = b + 1;
+  }
+  return {};
+}
+
 /// Ctrl-C and SIGTERM stop the runs at their next step with a checkpoint.
 void stop_on_signals() {
   std::signal(SIGINT, on_study_signal);
@@ -41,6 +59,12 @@ int run_study_file(const StudyCliOptions& o) {
   so.exe = exe.string();
   so.report_script = (exe.parent_path() / "rubble_study_report.py").string();
   so.cores = o.cores;
+  so.ranks = o.ranks;
+  if (o.ranks > 1) { // Open MPI's launcher, from PATH
+    so.mpiexec = find_in_path("mpiexec");
+    if (so.mpiexec.empty())
+      throw InputError(fmt::format("--ranks {}: no mpiexec on PATH (Debian: openmpi-bin)", o.ranks));
+  }
   so.quiet = o.quiet;
   so.report_only = o.report_only;
   so.stop = &g_study_stop;

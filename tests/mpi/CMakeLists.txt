@@ -105,3 +105,30 @@ add_test(NAME MpiCheck.ReportsOnceWithTheRanks
     [ $(grep -c 'is valid' <<< \"$out\") = 1 ] && grep -q 'on 2 ranks: about' <<< \"$out\"")
 set_tests_properties(MpiCheck.ReportsOnceWithTheRanks PROPERTIES LABELS mpi TIMEOUT 120 PROCESSORS 2
   ENVIRONMENT "${_mpi_env}")
+
+# `rubble study --ranks 2`: the paper's study (quick profile) with every run on 2 MPI ranks;
+# every run completes and records 2 ranks, and the study records its ranks per run
+add_test(NAME MpiStudy.QuickProfileWithEachRunOnTwoRanks
+  COMMAND bash -c "set -e; out='${CMAKE_CURRENT_BINARY_DIR}/study-ranks2'; rm -rf \"$out\"; \\
+    '$<TARGET_FILE:rubble>' study '${PROJECT_SOURCE_DIR}/studies/doroszuk-krol-2022/study.yaml' --profile quick \\
+      --cores 2 --ranks 2 --out \"$out\" --quiet; \\
+    /usr/bin/python3 - \"$out\" <<'PY'
+import glob, json, sys
+out = sys.argv[1]
+st = json.load(open(out + '/study.json'))
+assert st['ranks_per_run'] == 2, st['ranks_per_run']
+runs = glob.glob(out + '/runs/*/summary.json')
+assert len(runs) >= 5, runs
+for f in runs:
+    s = json.load(open(f))
+    assert s['ranks'] == 2 and s['completed'], (f, s['ranks'], s['completed'])
+print(len(runs), 'runs on 2 ranks each, all completed')
+PY")
+set_tests_properties(MpiStudy.QuickProfileWithEachRunOnTwoRanks PROPERTIES LABELS mpi TIMEOUT 300 PROCESSORS 2
+  ENVIRONMENT "${_mpi_env}")
+add_test(NAME MpiBadUse.study_ranks_without_mpiexec
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit2.sh "no mpiexec on PATH"
+          /usr/bin/env PATH=/nonexistent $<TARGET_FILE:rubble> study
+          ${PROJECT_SOURCE_DIR}/studies/doroszuk-krol-2022/study.yaml --profile quick --ranks 2
+          --out ${CMAKE_CURRENT_BINARY_DIR}/study-no-mpiexec)
+set_tests_properties(MpiBadUse.study_ranks_without_mpiexec PROPERTIES LABELS mpi TIMEOUT 60)

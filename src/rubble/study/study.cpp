@@ -332,7 +332,7 @@ void write_record(const RunState& rs, const fs::path& out) {
 }
 
 void write_manifest(const StudySpec& spec, const std::vector<RunState>& runs, const fs::path& out, double wall,
-                    int cores) {
+                    int cores, int ranks) {
   json j;
   j["name"] = spec.name;
   j["title"] = spec.title;
@@ -340,6 +340,7 @@ void write_manifest(const StudySpec& spec, const std::vector<RunState>& runs, co
   j["profile"] = spec.profile;
   j["cores"] = cores;
   j["threads_per_run"] = spec.threads_per_run;
+  j["ranks_per_run"] = ranks;
   j["wall_time_s"] = wall;
   json vs = json::array();
   for (const auto& v : spec.variants)
@@ -373,8 +374,9 @@ void make_report(const StudyOptions& opt, const fs::path& out) {
 
 int run_study(const StudySpec& spec, const StudyOptions& opt) {
   const int cores = opt.cores > 0 ? opt.cores : spec.cores;
-  const int threads = std::min(spec.threads_per_run, cores);
-  const int slots = std::max(1, cores / threads);
+  const int ranks = std::max(1, opt.ranks);
+  const int threads = std::max(1, std::min(spec.threads_per_run, cores / ranks));
+  const int slots = std::max(1, cores / (threads * ranks));
   const fs::path out = fs::absolute(opt.out.empty() ? fs::path("rubble-out") /
                                                           (spec.profile == "full" ? spec.name : spec.name + "-" + spec.profile)
                                                     : fs::path(opt.out));
@@ -406,9 +408,10 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
   const std::size_t already = static_cast<std::size_t>(
       std::count_if(runs.begin(), runs.end(), [](const RunState& r) { return r.status == Status::Done; }));
   if (!opt.quiet)
-    fmt::print("study {} ({} profile): {} runs, {} done already; {} at a time x {} thread(s); folder {}\n", spec.name,
-               spec.profile, runs.size(), already, slots, threads, out.string());
-  write_manifest(spec, runs, out, prior_wall, cores);
+    fmt::print("study {} ({} profile): {} runs, {} done already; {} at a time x {}{} thread(s); folder {}\n", spec.name,
+               spec.profile, runs.size(), already, slots, ranks > 1 ? fmt::format("{} ranks x ", ranks) : std::string(),
+               threads, out.string());
+  write_manifest(spec, runs, out, prior_wall, cores, ranks);
   if (opt.report_only) {
     make_report(opt, out);
     return 0;
@@ -443,10 +446,14 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
       }
       r.status = Status::Running;
       write_record(r, out);
-      r.pid = launch(opt.exe, args, (out / r.plan.dir / "log.txt").string());
+      if (ranks > 1) { // the run on its ranks; several runs side by side must not pin to the same cores
+        std::vector<std::string> mpi{"-n", std::to_string(ranks), "--bind-to", "none", opt.exe};
+        args.insert(args.begin(), mpi.begin(), mpi.end());
+      }
+      r.pid = launch(ranks > 1 ? opt.mpiexec : opt.exe, args, (out / r.plan.dir / "log.txt").string());
       r.started = std::chrono::steady_clock::now();
       ++running;
-      write_manifest(spec, runs, out, prior_wall + elapsed(), cores);
+      write_manifest(spec, runs, out, prior_wall + elapsed(), cores, ranks);
     }
     if (running == 0 && (stopping || next >= queue.size())) break;
     // reap finished runs
@@ -459,10 +466,13 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
         r.pid = -1;
         r.exit_code = exit_code(wst);
         r.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
-        r.status = r.exit_code == 0 ? Status::Done : (r.exit_code == 130 ? Status::Interrupted : Status::Failed);
+        // a run asked to stop exits 130; under mpiexec the launcher's own status is another one
+        r.status = r.exit_code == 0                           ? Status::Done
+                   : r.exit_code == 130 || (forwarded && ranks > 1) ? Status::Interrupted
+                                                                    : Status::Failed;
         if (r.status == Status::Done) r.progress = 1;
         write_record(r, out);
-        write_manifest(spec, runs, out, prior_wall + elapsed(), cores);
+        write_manifest(spec, runs, out, prior_wall + elapsed(), cores, ranks);
         if (r.status == Status::Failed && !opt.quiet)
           fmt::print(stderr, "{}run {} failed (exit {}); its log: {}\n", tty ? "\n" : "", r.plan.id, r.exit_code,
                      (out / r.plan.dir / "log.txt").string());
@@ -504,7 +514,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
   }
   if (tty && !opt.quiet) fmt::print("\n");
   const double wall = prior_wall + elapsed();
-  write_manifest(spec, runs, out, wall, cores);
+  write_manifest(spec, runs, out, wall, cores, ranks);
   const auto count = [&](Status s) { return std::count_if(runs.begin(), runs.end(), [&](const RunState& r) { return r.status == s; }); };
   if (!opt.quiet)
     fmt::print("study {}: {} done, {} failed, {} interrupted, {} pending; wall {} (this session {})\n", spec.name,

@@ -89,6 +89,10 @@ struct StudyOptions {
   std::string exe;                  ///< the rubble program that runs each run
   std::string report_script;        ///< python script that writes report/; empty: no report
   int cores = 0;                    ///< overrides the file's budget when > 0
+  /// MPI ranks a run (> 1: each run is `mpiexec -n ranks --bind-to none rubble run ...`, bitwise
+  /// the same on any rank count; a run then takes ranks x threads of the core budget)
+  int ranks = 1;
+  std::string mpiexec;              ///< the MPI launcher (Open MPI's mpiexec) when ranks > 1
   bool quiet = false;
   bool report_only = false;         ///< do not run anything; write the report of what is there
   const std::atomic<bool>* stop = nullptr; ///< set on SIGINT/SIGTERM
