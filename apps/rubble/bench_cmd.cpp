@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <optional>
 
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -91,14 +92,14 @@ Box add_drum(Simulation& sim, const BenchOptions& o, std::string& mesh_path) {
 std::string drum_state(const Simulation& sim, const Box& mesh) {
   const double radius = std::max({-mesh.first.x, mesh.second.x, -mesh.first.z, mesh.second.z});
   const Part& d = sim.parts()[1];
-  const auto all = sim.gather_particles(); // every rank's, by id (MPI)
+  const ParticleStore all = sim.gathered_particles(true); // every rank's, by id (MPI)
   const std::size_t n = all.size();
   double mass = 0, rmax = 0, ymin = 1e300, ymax = -1e300;
   Vec3 mx{};
   std::size_t outside = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 x = all[i].x;
-    const double m = all[i].m;
+    const Vec3 x = all.x()[i];
+    const double m = all.mass()[i];
     mass += m;
     mx += m * x;
     const double r = std::hypot(x.x, x.z);
@@ -139,14 +140,14 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Simulation::StepTimes ph = sim.step_times();
   sim.time_phases(false);
-  const auto n = static_cast<double>(sim.total_particles());
+  const auto n = static_cast<double>(sim.live_particles());
   const auto n_local = static_cast<double>(sim.owned());
   const auto dg = sim.diagnostics();
   const auto& st = sim.neighbors().stats();
   say(fmt::format("# {}: {} particles, {}rolling {}, {} untimed steps, {} grid levels, {:.2f} list pairs, {:.3f} wall "
                   "list pairs and {:.2f} contacts per particle, {} list builds and {} wall-list rebuilds in the timed "
                   "steps\n",
-                  o.file, sim.total_particles(), setting, o.rolling, warmup, st.levels,
+                  o.file, sim.live_particles(), setting, o.rolling, warmup, st.levels,
                   static_cast<double>(st.pairs) / n_local, static_cast<double>(st.wall_pairs) / n_local,
                   2.0 * static_cast<double>(dg.contacts) / n + static_cast<double>(dg.wall_contacts) / n,
                   st.builds - builds0, st.wall_builds - wall_builds0));
@@ -188,18 +189,14 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
     const auto [lo, hi] = box;
     std::string text = fmt::format("# id x y z radius (SI, metres); box {} {} {} {} {} {}; written by rubble bench {} "
                                    "after {} steps\n", lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, o.kind, sim.steps());
-    if (sim.distributed()) {
-      for (const auto& p : sim.gather_particles())
-        text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id, p.x.x, p.x.y, p.x.z, p.r);
-    } else {
-      const auto& ps = sim.particles();
-      for (std::size_t i = 0; i < ps.size(); ++i)
-        text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", ps.id()[i], ps.x()[i].x, ps.x()[i].y,
-                            ps.x()[i].z, ps.radius()[i]);
-    }
+    std::optional<ParticleStore> keep;
+    const ParticleStore& ps = sim.output_particles(keep);
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", ps.id()[i], ps.x()[i].x, ps.x()[i].y, ps.x()[i].z,
+                          ps.radius()[i]);
     if (root) write_file_atomic(o.write, text); // no half-written file on failure
   }
-  say(fmt::format("rubble {} N={} {}threads={} steps={} wall_s={:.3f} PS/s={:.4g}\n", o.kind, sim.total_particles(),
+  say(fmt::format("rubble {} N={} {}threads={} steps={} wall_s={:.3f} PS/s={:.4g}\n", o.kind, sim.live_particles(),
                   sim.distributed() ? fmt::format("ranks={} ", Comm::world().size()) : std::string(), threads, o.steps,
                   wall, n * o.steps / wall));
   return 0;

@@ -124,8 +124,6 @@ const std::unordered_map<std::uint64_t, std::size_t>& Measurements::slots(
   return map;
 }
 
-void Measurements::after_step(const Simulation& sim) { after_step(sim, sim.particles()); }
-
 void Measurements::after_step(const Simulation& sim, const ParticleStore& ps) {
   time_ = sim.time();
   for (std::size_t k = 0; k < specs_.size(); ++k) {
@@ -220,8 +218,6 @@ bool Measurements::finished() const {
   }
   return any;
 }
-
-void Measurements::sample(const Simulation& sim) { sample(sim, sim.particles()); }
 
 void Measurements::sample(const Simulation& sim, const ParticleStore& ps) {
   time_ = sim.time();

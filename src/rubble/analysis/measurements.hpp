@@ -42,14 +42,13 @@ public:
   Measurements(std::vector<MeasureSpec> specs, const Simulation& sim, Vec3 gravity);
   [[nodiscard]] bool empty() const { return specs_.empty(); }
   /// Every step (rebound, onset tracking); cheap when neither is measured.
-  void after_step(const Simulation& sim);
-  /// The same over the particles `ps` (a distributed run: every rank's, gathered by id).
+  /// `ps`: the particles measured (the simulation's, or in a distributed run every rank's,
+  /// gathered by id).
   void after_step(const Simulation& sim, const ParticleStore& ps);
   /// True once every measurement with `end_run` has what it measures (and at least one has it):
   /// the run may end.
   [[nodiscard]] bool finished() const;
   /// At every output row: region masses, piston samples.
-  void sample(const Simulation& sim);
   void sample(const Simulation& sim, const ParticleStore& ps);
   /// CSV header fragment and values of the last sample (",a,b" / values), for timeseries.csv.
   [[nodiscard]] std::string columns_header() const;

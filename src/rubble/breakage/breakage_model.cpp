@@ -79,7 +79,7 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
   std::uint64_t damaged = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto ii = static_cast<Index>(i);
-    if (ps.removed(ii) || sim.is_ghost(i)) continue; // MPI: the owner decides
+    if (!sim.is_live(i)) continue; // MPI: the owner decides
     const MaterialId mat = ps.material()[i];
     se[i] = strain[i];
     if (mat >= set_.per_material.size() || !set_.per_material[mat]) continue;

@@ -733,29 +733,7 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
     wroll_.assign(cfg_.rolling_history ? welem_.size() : 0, Vec3{});
     stats_.wall_pairs = welem_.size();
   }
-  const IdIndex index_of(ps);
-  const bool epsd = !roll_.empty(), wepsd = !wroll_.empty();
-  for (const auto& h : pair_hist) {
-    const Index i = index_of(h.owner), j = index_of(h.partner);
-    if (i == kNone || j == kNone) throw std::runtime_error("checkpoint history names a particle that does not exist");
-    // stored at either side (a checkpoint of a distributed run lists each pair as its rank did)
-    const auto [k, sign] = find_pair(begin_, partner_, i, j);
-    if (k == kNone) throw std::runtime_error("checkpoint history pair is not in the rebuilt list");
-    shear_[k] = sign * h.shear;
-    if (epsd) roll_[k] = sign * h.rolling;
-  }
-  for (const auto& h : wall_hist) {
-    const Index i = index_of(h.particle);
-    if (i == kNone) throw std::runtime_error("checkpoint wall history names a particle that does not exist");
-    bool found = false;
-    for (Index k = wbegin_[i]; k < wbegin_[i + 1] && !found; ++k)
-      if (wid_[k] == h.element) {
-        wshear_[k] = h.shear;
-        if (wepsd) wroll_[k] = h.rolling;
-        found = true;
-      }
-    if (!found) throw std::runtime_error("checkpoint wall history is not in the rebuilt list");
-  }
+  set_history(ps, pair_hist, wall_hist, true);
 }
 
 LevelBase LevelBase::of_radii(double rmin, double rmax) {
@@ -767,26 +745,45 @@ std::uint32_t LevelBase::level(double r) const { return level_for(r, rmin, stati
 void NeighborList::import_history(const ParticleStore& ps, const std::vector<PairHistory>& pairs,
                                   const std::vector<WallHistory>& walls) {
   if (pairs.empty() && walls.empty()) return;
+  set_history(ps, pairs, walls, false);
+}
+
+void NeighborList::set_history(const ParticleStore& ps, const std::vector<PairHistory>& pairs,
+                               const std::vector<WallHistory>& walls, bool strict) {
   const IdIndex index_of(ps);
-  const bool epsd = !roll_.empty();
+  const bool epsd = !roll_.empty(), wepsd = !wroll_.empty();
+  auto missing = [strict](const char* what) {
+    if (strict) throw std::runtime_error(what);
+  };
   for (const auto& h : pairs) {
     const Index i = index_of(h.owner), j = index_of(h.partner);
-    if (i == kNone || j == kNone) continue;
+    if (i == kNone || j == kNone) {
+      missing("checkpoint history names a particle that does not exist");
+      continue;
+    }
+    // stored at either side (a checkpoint of a distributed run lists each pair as its rank did)
     const auto [k, sign] = find_pair(begin_, partner_, i, j);
-    if (k == kNone) continue;
+    if (k == kNone) {
+      missing("checkpoint history pair is not in the rebuilt list");
+      continue;
+    }
     shear_[k] = sign * h.shear;
     if (epsd) roll_[k] = sign * h.rolling;
   }
-  const bool wepsd = !wroll_.empty();
   for (const auto& h : walls) {
     const Index i = index_of(h.particle);
-    if (i == kNone) continue;
-    for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k)
+    if (i == kNone) {
+      missing("checkpoint wall history names a particle that does not exist");
+      continue;
+    }
+    bool found = false;
+    for (Index k = wbegin_[i]; k < wbegin_[i + 1] && !found; ++k)
       if (wid_[k] == h.element) {
         wshear_[k] = h.shear;
         if (wepsd) wroll_[k] = h.rolling;
-        break;
+        found = true;
       }
+    if (!found) missing("checkpoint wall history is not in the rebuilt list");
   }
 }
 

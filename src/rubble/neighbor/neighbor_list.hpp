@@ -218,6 +218,10 @@ public:
 
 private:
   void keep_active_history();
+  /// The histories named by id set on the listed contacts (import_history, restore). `strict`:
+  /// a contact not listed, or a particle not present, is an error (a checkpoint's); else skipped.
+  void set_history(const ParticleStore& ps, const std::vector<PairHistory>& pairs, const std::vector<WallHistory>& walls,
+                   bool strict);
   /// The level of radius r on the grid's levels.
   [[nodiscard]] Index level_of_radius(double r) const;
   /// Appends to `out` the (owner, partner) pairs of new particle i with the grid's particles

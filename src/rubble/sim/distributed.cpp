@@ -48,19 +48,22 @@ struct DomainState {
   std::vector<WallHistory> in_walls;
   IdIndex old_index; ///< every local particle's index at the last build, by id
   Simulation::CommStats stats;
-  bool have_domain = false;
-  Vec3 domain_lo, domain_hi;
+  /// The box the particles live in (distribute()), if given.
+  struct DomainBox {
+    bool given = false;
+    Vec3 lo, hi;
+  } domain;
   /// The lattice of the domain box that every bisection also weighs (kLatticeWeight each), on
   /// one rank of a collective (`add`: this rank adds it).
   void add_lattice(std::vector<Vec3>& pts, std::vector<double>& wts, bool add) const {
-    if (!have_domain || !add) return;
+    if (!domain.given || !add) return;
+    const Vec3 lo = domain.lo, extent = domain.hi - domain.lo;
     constexpr int kN = 8;
     for (int a = 0; a < kN; ++a)
       for (int b = 0; b < kN; ++b)
         for (int c = 0; c < kN; ++c) {
           const Vec3 u{(a + 0.5) / kN, (b + 0.5) / kN, (c + 0.5) / kN};
-          pts.push_back({domain_lo.x + u.x * (domain_hi.x - domain_lo.x), domain_lo.y + u.y * (domain_hi.y - domain_lo.y),
-                         domain_lo.z + u.z * (domain_hi.z - domain_lo.z)});
+          pts.push_back({lo.x + u.x * extent.x, lo.y + u.y * extent.y, lo.z + u.z * extent.z});
           wts.push_back(kLatticeWeight);
         }
   }
@@ -82,9 +85,7 @@ void Simulation::distribute(Comm& comm, Vec3 domain_lo, Vec3 domain_hi) {
   cfg_.exact_sums = true; // the rank-count independence rests on them
   dom_ = std::make_shared<DomainState>();
   dom_->comm = &comm;
-  dom_->have_domain = domain_lo.x < domain_hi.x && domain_lo.y < domain_hi.y && domain_lo.z < domain_hi.z;
-  dom_->domain_lo = domain_lo;
-  dom_->domain_hi = domain_hi;
+  dom_->domain = {domain_lo.x < domain_hi.x && domain_lo.y < domain_hi.y && domain_lo.z < domain_hi.z, domain_lo, domain_hi};
 }
 
 std::size_t Simulation::owned() const { return dom_ ? dom_->n_owned : ps_.size(); }
@@ -357,24 +358,6 @@ void Simulation::reduce_exact(std::span<Fixed> v) const {
 double Simulation::reduce_max(double v) const { return dom_ ? dom_->comm->max(v) : v; }
 std::uint64_t Simulation::reduce_count(std::uint64_t v) const { return dom_ ? dom_->comm->sum(v) : v; }
 
-std::vector<Simulation::ParticleRecord> Simulation::gather_particles() const {
-  const std::size_t no = owned();
-  std::vector<ParticleRecord> mine(no);
-  for (std::size_t i = 0; i < no; ++i)
-    mine[i] = {ps_.id()[i], ps_.x()[i], ps_.v()[i], ps_.w()[i], ps_.radius()[i], ps_.mass()[i]};
-  std::vector<ParticleRecord> all;
-  if (dom_) {
-    const auto bytes = dom_->comm->allgatherv(std::as_bytes(std::span<const ParticleRecord>(mine)));
-    all.resize(bytes.size() / sizeof(ParticleRecord));
-    std::memcpy(all.data(), bytes.data(), bytes.size());
-  } else {
-    all = std::move(mine);
-  }
-  std::sort(all.begin(), all.end(), [](const ParticleRecord& a, const ParticleRecord& b) { return a.id < b.id; });
-  return all;
-}
-
-std::uint64_t Simulation::total_particles() const { return reduce_count(owned()); }
 
 bool Simulation::root() const { return !dom_ || dom_->comm->root(); }
 int Simulation::ranks() const { return dom_ ? dom_->comm->size() : 1; }
@@ -386,9 +369,9 @@ void Simulation::sum_ranks(std::span<std::uint64_t> v) const {
   dom_->comm->sum_in_place(w);
   for (std::size_t k = 0; k < v.size(); ++k) v[k] = static_cast<std::uint64_t>(w[k]);
 }
-std::vector<std::byte> Simulation::gather_bytes(std::span<const std::byte> local) const {
+std::vector<std::byte> Simulation::gather_bytes(std::span<const std::byte> local, bool everywhere) const {
   if (!dom_) return {local.begin(), local.end()};
-  return dom_->comm->allgatherv(local);
+  return everywhere ? dom_->comm->allgatherv(local) : dom_->comm->gatherv(local);
 }
 bool Simulation::changes_pending() const { return any_rank(structure_changed_); }
 bool Simulation::owns_position(Vec3 x) const { return !dom_ || dom_->dec.owner(x) == dom_->comm->rank(); }
@@ -396,7 +379,7 @@ bool Simulation::owns_position(Vec3 x) const { return !dom_ || dom_->dec.owner(x
 std::uint64_t Simulation::live_particles() const {
   std::uint64_t n = 0;
   for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (!is_ghost(i) && !ps_.removed(static_cast<Index>(i))) ++n;
+    if (is_live(i)) ++n;
   return reduce_count(n);
 }
 
@@ -405,13 +388,13 @@ double Simulation::live_mass() const {
   if (cfg_.exact_sums) {
     Fixed s = 0;
     for (std::size_t i = 0; i < ps_.size(); ++i)
-      if (!is_ghost(i) && !ps_.removed(static_cast<Index>(i))) s += to_fixed(m[i]);
+      if (is_live(i)) s += to_fixed(m[i]);
     reduce_exact({&s, 1});
     return to_double(s);
   }
-  double s = 0;
+  double s = 0; // one process (no ghosts), in store order
   for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (!ps_.removed(static_cast<Index>(i))) s += m[i];
+    if (is_live(i)) s += m[i];
   return s;
 }
 
@@ -420,7 +403,7 @@ std::vector<Simulation::Sphere> Simulation::spheres_in_box(Vec3 lo, Vec3 hi) con
   const Vec3* x = ps_.x();
   const double* r = ps_.radius();
   for (std::size_t i = 0; i < ps_.size(); ++i) {
-    if (is_ghost(i) || ps_.removed(static_cast<Index>(i))) continue;
+    if (!is_live(i)) continue;
     if (x[i].x + r[i] < lo.x || x[i].x - r[i] > hi.x || x[i].y + r[i] < lo.y || x[i].y - r[i] > hi.y ||
         x[i].z + r[i] < lo.z || x[i].z - r[i] > hi.z)
       continue;
@@ -435,14 +418,10 @@ std::vector<Simulation::Sphere> Simulation::spheres_in_box(Vec3 lo, Vec3 hi) con
 
 ParticleStore Simulation::gathered_particles(bool everywhere) const {
   std::vector<std::byte> mine;
-  std::size_t n = 0;
   for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (!is_ghost(i) && !ps_.removed(static_cast<Index>(i))) {
-      ps_.pack(static_cast<Index>(i), mine);
-      ++n;
-    }
+    if (is_live(i)) ps_.pack(static_cast<Index>(i), mine);
   ParticleStore all = ps_.empty_like();
-  const std::vector<std::byte> bytes = !dom_ ? mine : everywhere ? dom_->comm->allgatherv(mine) : dom_->comm->gatherv(mine);
+  const std::vector<std::byte> bytes = gather_bytes(mine, everywhere);
   all.reserve(bytes.size() / std::max<std::size_t>(1, ps_.packed_bytes()));
   std::size_t off = 0;
   while (off < bytes.size()) (void)all.unpack(bytes, off);
@@ -451,8 +430,13 @@ ParticleStore Simulation::gathered_particles(bool everywhere) const {
   const ParticleId* id = all.id();
   std::sort(perm.begin(), perm.end(), [&](Index a, Index b) { return id[a] < id[b]; });
   all.permute(perm);
-  (void)n;
   return all;
+}
+
+const ParticleStore& Simulation::output_particles(std::optional<ParticleStore>& keep) const {
+  if (!dom_) return ps_;
+  keep = gathered_particles();
+  return *keep;
 }
 
 void Simulation::gather_history(std::vector<PairHistory>& pairs, std::vector<WallHistory>& walls) const {
@@ -460,17 +444,8 @@ void Simulation::gather_history(std::vector<PairHistory>& pairs, std::vector<Wal
   std::vector<WallHistory> w;
   nl_.export_history(ps_, p, w);
   // to rank 0, which writes the checkpoint
-  auto to_root = [this](auto& v) {
-    using T = typename std::decay_t<decltype(v)>::value_type;
-    if (!dom_) return;
-    const std::vector<std::byte> b = dom_->comm->gatherv(std::as_bytes(std::span<const T>(v)));
-    v.resize(b.size() / sizeof(T));
-    std::memcpy(v.data(), b.data(), v.size() * sizeof(T));
-  };
-  to_root(p);
-  to_root(w);
-  pairs = std::move(p);
-  walls = std::move(w);
+  pairs = gather_all(std::span<const PairHistory>(p), false);
+  walls = gather_all(std::span<const WallHistory>(w), false);
   auto key = [](const PairHistory& h) { return std::pair{h.owner, h.partner}; };
   std::sort(pairs.begin(), pairs.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
   pairs.erase(std::unique(pairs.begin(), pairs.end(), [&](const auto& a, const auto& b) { return key(a) == key(b); }),
@@ -484,9 +459,7 @@ void Simulation::restart_distributed(const std::vector<PairHistory>& pairs, cons
   // every rank read all particles, as at set-up: the regions follow from them alone
   auto fresh = std::make_shared<DomainState>();
   fresh->comm = dom_->comm;
-  fresh->have_domain = dom_->have_domain;
-  fresh->domain_lo = dom_->domain_lo;
-  fresh->domain_hi = dom_->domain_hi;
+  fresh->domain = dom_->domain;
   dom_ = fresh;
   ghost_begin_ = ghost_end_ = 0;
   distribute_initial();

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -237,6 +238,9 @@ public:
   /// Whether index i holds a ghost: a copy of another rank's particle (never on one process).
   /// Particles added since the last list build come after the ghosts and are owned.
   [[nodiscard]] bool is_ghost(std::size_t i) const { return i >= ghost_begin_ && i < ghost_end_; }
+  /// A particle of this rank in the system: neither a ghost nor removed (what sums over the
+  /// system, sinks and breakage count here).
+  [[nodiscard]] bool is_live(std::size_t i) const { return !is_ghost(i) && !ps_.removed(static_cast<Index>(i)); }
   /// This process writes the run's files: rank 0, or the only process.
   [[nodiscard]] bool root() const;
   [[nodiscard]] int ranks() const;
@@ -244,12 +248,13 @@ public:
   [[nodiscard]] bool any_rank(bool v) const;
   [[nodiscard]] std::uint64_t sum_ranks(std::uint64_t v) const;
   void sum_ranks(std::span<std::uint64_t> v) const; ///< each element, in one reduction
-  /// Every rank's bytes, in rank order (MPI_Allgatherv).
-  [[nodiscard]] std::vector<std::byte> gather_bytes(std::span<const std::byte> local) const;
-  /// Every rank's records of a trivially copyable type, in rank order.
-  template <class T> [[nodiscard]] std::vector<T> gather_all(std::span<const T> local) const {
+  /// Every rank's bytes, in rank order: on every rank (MPI_Allgatherv), or with `everywhere`
+  /// false on rank 0 only (MPI_Gatherv; the others get none).
+  [[nodiscard]] std::vector<std::byte> gather_bytes(std::span<const std::byte> local, bool everywhere = true) const;
+  /// Every rank's records of a trivially copyable type, in rank order (as gather_bytes).
+  template <class T> [[nodiscard]] std::vector<T> gather_all(std::span<const T> local, bool everywhere = true) const {
     if (!dom_) return {local.begin(), local.end()};
-    const std::vector<std::byte> b = gather_bytes(std::as_bytes(local));
+    const std::vector<std::byte> b = gather_bytes(std::as_bytes(local), everywhere);
     std::vector<T> out(b.size() / sizeof(T));
     std::memcpy(out.data(), b.data(), out.size() * sizeof(T));
     return out;
@@ -270,17 +275,12 @@ public:
   /// collective when distributed): on rank 0 only (frames, final particles, checkpoints; the
   /// other ranks get an empty store), or with `everywhere` on every rank (measurements).
   [[nodiscard]] ParticleStore gathered_particles(bool everywhere = false) const;
+  /// What a file of particles is written from: the store on one process; in a distributed run
+  /// every rank's particles by id, gathered on rank 0 into `keep` (a collective; the other
+  /// ranks get an empty store).
+  const ParticleStore& output_particles(std::optional<ParticleStore>& keep) const;
   /// Particles this rank owns: indices [0, owned()); the rest of the store are ghosts.
   [[nodiscard]] std::size_t owned() const;
-  /// Particles over all ranks.
-  [[nodiscard]] std::uint64_t total_particles() const;
-  struct ParticleRecord {
-    ParticleId id;
-    Vec3 x, v, w;
-    double r, m;
-  };
-  /// Every particle of every rank, sorted by id (a collective: all ranks call it).
-  [[nodiscard]] std::vector<ParticleRecord> gather_particles() const;
   /// What the exchanges cost this rank since the start.
   struct CommStats {
     std::size_t ghosts = 0;             ///< ghosts held after the last build

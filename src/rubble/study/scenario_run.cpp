@@ -204,6 +204,13 @@ void ScenarioRun::check_fragment_time_step() {
 
 double ScenarioRun::mass_in_system() const { return sim_->live_mass(); }
 
+const ParticleStore& ScenarioRun::measured_particles(std::optional<ParticleStore>& keep) const {
+  // exact sums (every distributed run): every rank's particles in id order, on every rank
+  if (!sim_->config().exact_sums) return sim_->particles();
+  keep = sim_->gathered_particles(true);
+  return *keep;
+}
+
 void ScenarioRun::apply_sinks() {
   const ParticleStore& ps = sim_->particles();
   const Vec3 lo = sc_.domain_min, hi = sc_.domain_max;
@@ -211,7 +218,7 @@ void ScenarioRun::apply_sinks() {
   std::vector<ProductRecord> out;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const auto ii = static_cast<Index>(i);
-    if (ps.removed(ii) || sim_->is_ghost(i)) continue; // MPI: on the owner
+    if (!sim_->is_live(i)) continue; // MPI: on the owner
     const Vec3 x = ps.x()[i];
     std::int32_t hit = -2;
     if (x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y || x.z < lo.z || x.z > hi.z) hit = -1;
@@ -263,9 +270,8 @@ void ScenarioRun::record_row() {
   const auto parts = sample_parts(*sim_);
   part_rows_.insert(part_rows_.end(), parts.begin(), parts.end());
   if (measure_) {
-    // exact sums (every distributed run): over the particles in id order, every rank's
-    if (sim_->config().exact_sums) measure_->sample(*sim_, sim_->gathered_particles(true));
-    else measure_->sample(*sim_);
+    std::optional<ParticleStore> keep;
+    measure_->sample(*sim_, measured_particles(keep));
     const auto cols = measure_->columns();
     measure_rows_.insert(measure_rows_.end(), cols.begin(), cols.end());
   }
@@ -295,15 +301,13 @@ void ScenarioRun::write_frame() {
   if (!sc_.output.vtk) return;
   const std::string name = fmt::format("particles_{:06d}.vtu", frame_);
   std::vector<VtkArray> extra;
-  // MPI: every rank's particles, by id, written by rank 0 (one process: the store as it is)
-  std::optional<ParticleStore> gathered;
-  if (sim_->distributed()) gathered = sim_->gathered_particles();
+  std::optional<ParticleStore> keep;
+  const ParticleStore& ps = sim_->output_particles(keep);
   frame_times_.push_back(sim_->time());
   if (!sim_->root()) {
     ++frame_;
     return;
   }
-  const ParticleStore& ps = gathered ? *gathered : sim_->particles();
   for (const auto& f : sc_.output.fields) {
     if (f == "force") extra.push_back(VtkArray::vectors("force", {ps.f(), ps.size()}));
     if (f == "torque") extra.push_back(VtkArray::vectors("torque", {ps.t(), ps.size()}));
@@ -695,8 +699,8 @@ RunResult ScenarioRun::run() {
     if (breakage_ && breakage_->timing().replaced_last_step)
       rebuild_after_breakage_s_ += std::chrono::duration<double>(now - breakage_->timing().last_end).count();
     if (measure_) {
-      if (sim_->config().exact_sums) measure_->after_step(*sim_, sim_->gathered_particles(true));
-      else measure_->after_step(*sim_);
+      std::optional<ParticleStore> keep;
+      measure_->after_step(*sim_, measured_particles(keep));
     }
     // a stand whose measurement is complete (`end_run`, an incline's onset) ends here: the rest
     // of its time would measure nothing
@@ -758,11 +762,9 @@ RunResult ScenarioRun::run() {
 void ScenarioRun::write_final_particles() const {
   // a particle file another scenario can start from (a settled bed): every particle in the
   // system at the end, with its material and velocity, positions to 1e-9 m
-  // MPI: every rank's particles, by id, written by rank 0
-  std::optional<ParticleStore> gathered;
-  if (sim_->distributed()) gathered = sim_->gathered_particles();
+  std::optional<ParticleStore> keep;
+  const ParticleStore& ps = sim_->output_particles(keep);
   if (!sim_->root()) return;
-  const ParticleStore& ps = gathered ? *gathered : sim_->particles();
   std::string t = fmt::format("# {} at t = {} s: id x y z radius material vx vy vz\n", sc_.name, sim_->time());
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (ps.removed(static_cast<Index>(i))) continue;
@@ -819,7 +821,7 @@ ScenarioRun::FinalSizes ScenarioRun::final_sizes() const {
   std::vector<Sized> mine;
   const ParticleStore& ps = sim_->particles();
   for (std::size_t i = 0; i < ps.size(); ++i)
-    if (!ps.removed(static_cast<Index>(i)) && !sim_->is_ghost(i)) mine.push_back({ps.id()[i], 2 * ps.radius()[i], ps.mass()[i]});
+    if (sim_->is_live(i)) mine.push_back({ps.id()[i], 2 * ps.radius()[i], ps.mass()[i]});
   std::vector<Sized> all = sim_->gather_all(std::span<const Sized>(mine));
   std::sort(all.begin(), all.end(), [](const Sized& a, const Sized& b) { return a.id < b.id; });
   for (const Sized& q : all) {

@@ -4,6 +4,7 @@
 /// product and the mass balance, writes outputs and checkpoints, reports progress.
 #include <atomic>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -132,6 +133,9 @@ private:
   void write_psd_csv(const FinalPsds& psd) const;
   void write_final_particles() const;
   [[nodiscard]] double mass_in_system() const;
+  /// The particles the measurements read: the store, or with exact sums every rank's in id
+  /// order, on every rank, in `keep` (a collective when distributed).
+  const ParticleStore& measured_particles(std::optional<ParticleStore>& keep) const;
   [[nodiscard]] std::string path(const std::string& name) const;
 
   Scenario sc_;
