@@ -7,7 +7,7 @@ pkgs=(
   build-essential cmake ninja-build pkg-config
   libfmt-dev libspdlog-dev libcli11-dev libyaml-cpp-dev
   zlib1g-dev librandom123-dev libboost-math-dev
-  nlohmann-json3-dev libtinyobjloader-dev libnlopt-dev
+  nlohmann-json3-dev libtinyobjloader-dev libnlopt-dev libnlopt-cxx-dev
   libopenmpi-dev openmpi-bin
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-vtk9
