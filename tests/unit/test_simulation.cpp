@@ -87,6 +87,70 @@ StateById drop(int sort_every, RollingModel rolling, std::size_t steps, std::siz
   return out;
 }
 
+/// The pile of drop() with cdt_edem rolling friction (applied in the second kick), advanced by
+/// `run` (with a progress call every `every` steps if > 0) or by single steps.
+struct PileRun {
+  StateById state;
+  std::size_t builds;
+  Diagnostics diag;
+};
+PileRun pile_run(bool single_steps, std::size_t every, RollingModel rolling) {
+  const MaterialTable t = test::one_material("rock", 5e7, 0.3, 2500.0, 0.3, 0.5, 0.1);
+  SimConfig cfg;
+  cfg.dt = 4e-6;
+  cfg.skin = 0.05e-3;
+  cfg.sort_every = 1;
+  cfg.chunk_size = 64; // three chunks: cross-chunk slots in the gather
+  cfg.rolling = rolling;
+  Simulation s(t, cfg);
+  add_pile(s);
+  s.setup();
+  constexpr std::size_t kSteps = 1000;
+  std::size_t calls = 0;
+  if (single_steps)
+    for (std::size_t k = 0; k < kSteps; ++k) s.step();
+  else if (every > 0)
+    s.run(kSteps, [&](std::size_t) { ++calls; }, every);
+  else
+    s.run(kSteps);
+  if (every > 0) EXPECT_EQ(calls, (kSteps + every - 1) / every); // and one at the end
+  return {state_by_id(s), s.neighbors().stats().builds, s.diagnostics()};
+}
+
+// Simulation::run makes the second half kick of one step and the first half kick and drift of
+// the next one pass over the particles. Each particle gets the same operations in the same
+// order, so 1000 steps of run() must give the bits of 1000 step() calls: positions, velocities,
+// spins, the list builds that the displacement check orders (ASSERTed >= 40; a displacement
+// lost in the fused pass delays a build and changes the sums' order, which this frictional
+// pile amplifies to 1e-12 relative or more within 100 steps, see HistoryAcrossSort) and the
+// energies. Progress calls every 7 steps end those steps at a full step; they must not change
+// the bits either. Exact equality is the right tolerance: nothing is reassociated.
+TEST(Run, FusedKickAndDriftAreBitwiseTheSingleSteps) {
+  for (const RollingModel rolling : {RollingModel::CdtEdem, RollingModel::Epsd}) {
+    const PileRun one = pile_run(true, 0, rolling);
+    ASSERT_GE(one.builds, 40u);
+    const double wmax = differences(one.state, one.state).wmax;
+    std::printf("[measured] %s: %zu builds, max spin %.1f rad/s\n", rolling == RollingModel::Epsd ? "epsd" : "cdt_edem",
+                one.builds, wmax);
+    ASSERT_GE(one.builds, 40u);
+    ASSERT_GT(wmax, 10.0); // contacts with friction have spun the spheres up: the springs matter
+    for (const std::size_t every : {std::size_t{0}, std::size_t{7}}) {
+      const PileRun fused = pile_run(false, every, rolling);
+      EXPECT_EQ(fused.builds, one.builds);
+      ASSERT_EQ(fused.state.size(), one.state.size());
+      std::size_t differ = 0;
+      for (const auto& [id, a] : one.state) {
+        const auto& b = fused.state.at(id);
+        for (int q = 0; q < 3; ++q)
+          if (!(a[q] == b[q])) ++differ;
+      }
+      EXPECT_EQ(differ, 0u) << "every = " << every;
+      EXPECT_EQ(fused.diag.kinetic, one.diag.kinetic);
+      EXPECT_EQ(fused.diag.elastic, one.diag.elastic);
+    }
+  }
+}
+
 class HistoryAcrossSort : public ::testing::TestWithParam<RollingModel> {};
 
 // A spatial sort at every list build (sort_every = 1) against no sorting at all: the

@@ -434,7 +434,7 @@ void Simulation::refresh_lists() {
   structure_changed_ = false;
 }
 
-void Simulation::step() {
+void Simulation::step(bool fuse_next) {
   if (!ready_) setup();
   // phase timing (benchmarks): `lap(slot)` adds the time since the last lap to slot
   using Clock = std::chrono::steady_clock;
@@ -462,16 +462,21 @@ void Simulation::step() {
   const Vec3* x0 = nl_.reference_positions();
   const bool have_ref = nl_.num_particles() == ps_.size();
   double disp2 = 0;
-  // dynamic, as the second kick below and the force loop: a static split leaves a thread
-  // waiting for one that another process descheduled (issue 11: on bed_10k with two busy
-  // processes beside it, --threads 2 went from 2.0e6 to 3.5e6 PS/s; quiet, from 9.4e6 to 1.2e7,
-  // as five 2048-particle chunks no longer split 3:2)
+  if (drifted_) { // the last step's second kick made this one's first kick and drift (run())
+    disp2 = drifted_disp2_;
+    drifted_ = false;
+  } else {
+    // dynamic, as the second kick below and the force loop: a static split leaves a thread
+    // waiting for one that another process descheduled (issue 11: on bed_10k with two busy
+    // processes beside it, --threads 2 went from 2.0e6 to 3.5e6 PS/s; quiet, from 9.4e6 to 1.2e7,
+    // as five 2048-particle chunks no longer split 3:2)
 #pragma omp parallel for reduction(max : disp2) schedule(dynamic, 1024)
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] += hdt * (im[i] * f[i] + g);
-    w[i] += (hdt * ii[i]) * t[i];
-    x[i] += dt * v[i];
-    if (have_ref) disp2 = std::max(disp2, norm2(x[i] - x0[i]));
+    for (std::size_t i = 0; i < n; ++i) {
+      v[i] += hdt * (im[i] * f[i] + g);
+      w[i] += (hdt * ii[i]) * t[i];
+      x[i] += dt * v[i];
+      if (have_ref) disp2 = std::max(disp2, norm2(x[i] - x0[i]));
+    }
   }
   lap(times_.drift);
   // 2. machine parts to their pose at the end of the step (hinges drift like particles)
@@ -520,31 +525,53 @@ void Simulation::step() {
   Fixed* xrloss = xroll_loss_chunk_.data();
   const FixedSums* xs = xsums_.data();
   const std::size_t n_own = owned(); // MPI: ghosts are not integrated here
-#pragma omp parallel for schedule(dynamic, 1)
+  // run(): the next step's first half kick and drift in the same pass, when nothing looks at the
+  // particles in between (no hook; one process, whose lists need no exchange before the drift)
+  const bool fuse = fuse_next && hook_ == nullptr && !dom_;
+  const Vec3* xr = nl_.reference_positions();
+  const bool next_ref = fuse && nl_.num_particles() == ps_.size();
+  double next_disp2 = 0;
+#pragma omp parallel for schedule(dynamic, 1) reduction(max : next_disp2)
   for (std::size_t c = 0; c < nc; ++c) {
     const std::size_t i1 = std::min(n_own, (c + 1) * ch);
     double loss = 0; // in this thread's frame: the per-chunk array is shared (no false sharing)
     Fixed xloss = 0;
     for (std::size_t i = c * ch; i < i1; ++i) {
       double tr = roll ? rm[i] : 0.0;
-      if (exact) gather(i, xs[i], fw[i], tw[i], se, tr);
-      else gather(i, fw[i], tw[i], se, tr);
-      v[i] += hdt * (im[i] * fw[i] + g);
-      w[i] += (hdt * ii[i]) * tw[i];
+      Vec3 fi = fw[i], ti = tw[i], vi = v[i], wi = w[i];
+      if (exact) gather(i, xs[i], fi, ti, se, tr);
+      else gather(i, fi, ti, se, tr);
+      vi += hdt * (im[i] * fi + g);
+      wi += (hdt * ii[i]) * ti;
       if (roll && tr > 0) {
-        const Vec3 w0 = w[i];
-        w[i] = apply_rolling_friction(w0, dt * ii[i] * tr);
+        const Vec3 w0 = wi;
+        wi = apply_rolling_friction(w0, dt * ii[i] * tr);
         if (audit_roll) {
-          const double e = 0.5 * (norm2(w0) - norm2(w[i])) / ii[i];
+          const double e = 0.5 * (norm2(w0) - norm2(wi)) / ii[i];
           if (exact) xloss += to_fixed(e);
           else loss += e;
         }
       }
+      if (fuse) { // the next step's first half kick and drift, as at its start
+        vi += hdt * (im[i] * fi + g);
+        wi += (hdt * ii[i]) * ti;
+        x[i] += dt * vi;
+        if (next_ref) next_disp2 = std::max(next_disp2, norm2(x[i] - xr[i]));
+      } else { // the forces stay for the next step's first half kick (and checkpoints)
+        fw[i] = fi;
+        tw[i] = ti;
+      }
+      v[i] = vi;
+      w[i] = wi;
     }
     if (audit_roll) {
       if (exact) xrloss[c] = xloss;
       else rloss[c] = loss;
     }
+  }
+  if (fuse) {
+    drifted_ = true;
+    drifted_disp2_ = next_disp2;
   }
   lap(times_.gather);
   // 6. part forces, hinge kick, drive power, wear; the contacts' absorbed energy
@@ -594,8 +621,9 @@ double Simulation::mechanical_energy() const {
 void Simulation::run(std::size_t nsteps, const std::function<void(std::size_t)>& progress, std::size_t every) {
   if (!ready_) setup();
   for (std::size_t s = 1; s <= nsteps; ++s) {
-    step();
-    if (progress && every > 0 && (s % every == 0 || s == nsteps)) progress(s);
+    const bool report = progress && every > 0 && (s % every == 0 || s == nsteps);
+    step(s < nsteps && !report); // the last step, and one before a progress call, end at a full step
+    if (report) progress(s);
   }
 }
 

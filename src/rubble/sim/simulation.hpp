@@ -160,8 +160,12 @@ public:
   /// Throws InputError with both numbers when dt exceeds the Rayleigh limit.
   void setup();
   /// One velocity-Verlet step.
-  void step();
-  /// Runs n steps; calls `progress(step_done)` every `every` steps if given.
+  void step() { step(false); }
+  /// Runs n steps; calls `progress(step_done)` every `every` steps if given. Between two steps
+  /// that nothing looks at (no step hook, no progress call, one process), the second half kick
+  /// of one step and the first half kick and drift of the next are one pass over the particles
+  /// instead of two (bitwise the same results: each particle gets the same operations in the
+  /// same order). Between the steps of a run, the particles are then not at a full step.
   void run(std::size_t n, const std::function<void(std::size_t)>& progress = {}, std::size_t every = 0);
 
   [[nodiscard]] double time() const { return time_; }
@@ -377,6 +381,11 @@ private:
   bool structure_changed_ = true;
   bool walls_changed_ = true; ///< walls or the list's configuration changed: the next refresh builds
   bool ready_ = false;
+  /// run(): the last step's pass after the forces also made the next step's first half kick and
+  /// drift, whose largest displacement since the list build (squared) is `drifted_disp2_`
+  bool drifted_ = false;
+  double drifted_disp2_ = 0;
+  void step(bool fuse_next);
   double time_ = 0;
   std::size_t steps_ = 0;
   WallElementId next_wall_id_ = 1;
