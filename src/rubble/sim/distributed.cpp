@@ -358,7 +358,6 @@ void Simulation::reduce_exact(std::span<Fixed> v) const {
 double Simulation::reduce_max(double v) const { return dom_ ? dom_->comm->max(v) : v; }
 std::uint64_t Simulation::reduce_count(std::uint64_t v) const { return dom_ ? dom_->comm->sum(v) : v; }
 
-
 bool Simulation::root() const { return !dom_ || dom_->comm->root(); }
 int Simulation::ranks() const { return dom_ ? dom_->comm->size() : 1; }
 bool Simulation::any_rank(bool v) const { return dom_ ? dom_->comm->any(v) : v; }

@@ -93,6 +93,21 @@ struct CrossGather {
   }
 };
 
+/// A half kick of one particle: gravity and the force on v, the torque on w. The first kick,
+/// the second and run()'s fused pass all call it, so they do the same operations in the same
+/// order (the fused pass's bitwise equality rests on it).
+inline void half_kick(Vec3& v, Vec3& w, Vec3 f, Vec3 t, double inv_mass, double inv_inertia, double hdt, Vec3 g) {
+  v += hdt * (inv_mass * f + g);
+  w += (hdt * inv_inertia) * t;
+}
+
+/// The drift of one particle after its first half kick; returns its squared displacement since
+/// the list build at x0 (0 without one).
+inline double drift(Vec3& x, Vec3 v, double dt, const Vec3* x0) {
+  x += dt * v;
+  return x0 ? norm2(x - *x0) : 0.0;
+}
+
 /// Interleaves the low 21 bits of v with two zero bits between each (Morton encoding).
 std::uint64_t spread3(std::uint64_t v) {
   v &= 0x1fffff;
@@ -472,10 +487,8 @@ void Simulation::step(bool fuse_next) {
     // as five 2048-particle chunks no longer split 3:2)
 #pragma omp parallel for reduction(max : disp2) schedule(dynamic, 1024)
     for (std::size_t i = 0; i < n; ++i) {
-      v[i] += hdt * (im[i] * f[i] + g);
-      w[i] += (hdt * ii[i]) * t[i];
-      x[i] += dt * v[i];
-      if (have_ref) disp2 = std::max(disp2, norm2(x[i] - x0[i]));
+      half_kick(v[i], w[i], f[i], t[i], im[i], ii[i], hdt, g);
+      disp2 = std::max(disp2, drift(x[i], v[i], dt, have_ref ? x0 + i : nullptr));
     }
   }
   lap(times_.drift);
@@ -541,8 +554,7 @@ void Simulation::step(bool fuse_next) {
       Vec3 fi = fw[i], ti = tw[i], vi = v[i], wi = w[i];
       if (exact) gather(i, xs[i], fi, ti, se, tr);
       else gather(i, fi, ti, se, tr);
-      vi += hdt * (im[i] * fi + g);
-      wi += (hdt * ii[i]) * ti;
+      half_kick(vi, wi, fi, ti, im[i], ii[i], hdt, g);
       if (roll && tr > 0) {
         const Vec3 w0 = wi;
         wi = apply_rolling_friction(w0, dt * ii[i] * tr);
@@ -553,10 +565,8 @@ void Simulation::step(bool fuse_next) {
         }
       }
       if (fuse) { // the next step's first half kick and drift, as at its start
-        vi += hdt * (im[i] * fi + g);
-        wi += (hdt * ii[i]) * ti;
-        x[i] += dt * vi;
-        if (next_ref) next_disp2 = std::max(next_disp2, norm2(x[i] - xr[i]));
+        half_kick(vi, wi, fi, ti, im[i], ii[i], hdt, g);
+        next_disp2 = std::max(next_disp2, drift(x[i], vi, dt, next_ref ? xr + i : nullptr));
       } else { // the forces stay for the next step's first half kick (and checkpoints)
         fw[i] = fi;
         tw[i] = ti;
