@@ -191,6 +191,8 @@ void probe_setup(const Scenario& sc, const std::string& restart, bool quiet) {
     }
   }
   if (parts.size() > 1) fmt::print("  fastest machine point: {:.3g} m/s\n", max_wall_speed(sim));
+  fmt::print("  neighbour skin: {:.3g} mm{}\n", 1e3 * sim.config().skin,
+             sc.skin > 0 ? "" : fmt::format(" (default: particles up to {:.3g} m/s, smallest sizes)", probe.fastest_speed()));
   for (const auto& c : probe.impact_checks())
     fmt::print("  impact check: a {} fragment of d = {:.4g} mm at {:.3g} m/s is in contact {:.3g} s = {:.1f} steps "
                "(at least 8, 20 recommended)\n",

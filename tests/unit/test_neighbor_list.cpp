@@ -73,24 +73,10 @@ std::vector<Pair> stored_pairs(const NeighborList& nl, const ParticleStore& ps) 
   return out;
 }
 
-class NeighborBruteForce : public ::testing::TestWithParam<int> {}; // parameter: threads
-
-// Exact test: the list must hold every pair with |x_i - x_j| < r_i + r_j + skin exactly once,
-// and no other pair (the cut is a strict inequality on doubles; with random positions no
-// pair sits within round-off of the cut, so the comparison is exact).
-TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
-  test::ScopedThreads threads(GetParam());
-  double side = 0;
-  const double r_min = 0.1e-3, r_max = 10e-3; // 100:1, 7 grid levels
-  ParticleStore ps = random_cloud(3000, r_min, r_max, 11, 1.5, side);
-  const double skin = 0.4 * r_min;
-  // walls: the six faces of the cube
-  const std::vector<WallElement> walls = cube_walls(side);
-  NeighborList nl(NeighborConfig{skin, 256, false});
-  nl.build(ps, walls, {});
-  ASSERT_EQ(nl.num_particles(), ps.size());
-  EXPECT_GE(nl.stats().levels, 7u);
-
+/// Exact test: the list must hold every pair with |x_i - x_j| < r_i + r_j + skin exactly once,
+/// and no other pair (the cut is a strict inequality on doubles; with random positions no
+/// pair sits within round-off of the cut, so the comparison is exact). Returns the pair count.
+std::size_t expect_all_pairs_listed(const NeighborList& nl, const ParticleStore& ps, double skin) {
   std::vector<Pair> got = stored_pairs(nl, ps);
   std::vector<Pair> got_sorted;
   for (auto p : got) got_sorted.push_back(ordered(p.first, p.second));
@@ -107,7 +93,6 @@ TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
       if (norm2(x[j] - x[i]) < cut * cut) want.push_back(ordered(ps.id()[i], ps.id()[j]));
     }
   std::sort(want.begin(), want.end());
-  ASSERT_GT(want.size(), 3000u); // a dense enough cloud to mean something
   std::vector<Pair> missing, extra;
   std::set_difference(want.begin(), want.end(), got_sorted.begin(), got_sorted.end(), std::back_inserter(missing));
   std::set_difference(got_sorted.begin(), got_sorted.end(), want.begin(), want.end(), std::back_inserter(extra));
@@ -115,6 +100,26 @@ TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
                                 << (missing.empty() ? 0 : missing[0].second);
   EXPECT_EQ(extra.size(), 0u);
   EXPECT_EQ(got.size(), want.size());
+  return want.size();
+}
+
+class NeighborBruteForce : public ::testing::TestWithParam<int> {}; // parameter: threads
+
+TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
+  test::ScopedThreads threads(GetParam());
+  double side = 0;
+  const double r_min = 0.1e-3, r_max = 10e-3; // 100:1, 7 grid levels
+  ParticleStore ps = random_cloud(3000, r_min, r_max, 11, 1.5, side);
+  const double skin = 0.4 * r_min;
+  // walls: the six faces of the cube
+  const std::vector<WallElement> walls = cube_walls(side);
+  NeighborList nl(NeighborConfig{skin, 256, false});
+  nl.build(ps, walls, {});
+  ASSERT_EQ(nl.num_particles(), ps.size());
+  EXPECT_GE(nl.stats().levels, 7u);
+  EXPECT_GT(expect_all_pairs_listed(nl, ps, skin), 3000u); // a dense enough cloud to mean something
+  const Vec3* x = ps.x();
+  const double* r = ps.radius();
 
   // lists are sorted by partner index (the history carry-over relies on it)
   for (std::size_t i = 0; i < ps.size(); ++i)
@@ -137,6 +142,31 @@ TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
 
 INSTANTIATE_TEST_SUITE_P(Threads, NeighborBruteForce, ::testing::Values(1, 2),
                          [](const auto& info) { return "threads" + std::to_string(info.param); });
+
+// A crusher's size range: many small particles and a few large lumps, so that the coarse
+// levels hold fewer particles than the cells a search would visit and are tested particle by
+// particle (find_pairs), beside the bucket search of the fine levels. The list must still be
+// exactly the all-pairs one, with a skin as large as the default of a fast machine (3 r_min).
+TEST(NeighborListSearch, FewLargeAmongManySmallMatchesAllPairsSearch) {
+  ParticleStore ps;
+  const CounterRng rng(29);
+  const double side = 0.3, r_small = 7e-3;
+  for (std::size_t i = 0; i < 1500; ++i) {
+    double u[4];
+    rng.uniform4(i, u);
+    ParticleInit p;
+    // 1480 fragments of 7-14 mm, then 20 lumps of 60-140 mm: the top levels hold a few each
+    p.radius = i < 1480 ? r_small * (1 + u[3]) : 60e-3 + 80e-3 * u[3];
+    p.density = 2500;
+    p.position = {side * u[0], side * u[1], side * u[2]};
+    ps.add(p);
+  }
+  const double skin = 3 * r_small;
+  NeighborList nl(NeighborConfig{skin, 256, false});
+  nl.build(ps, {}, {});
+  EXPECT_GE(nl.stats().levels, 4u);
+  EXPECT_GT(expect_all_pairs_listed(nl, ps, skin), 1500u);
+}
 
 /// Antisymmetric test history of the pair (a seen from b): f(a, b) = -f(b, a), as the law's
 /// shear and rolling vectors are (relative motion of the owner with respect to the partner).

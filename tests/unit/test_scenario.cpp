@@ -26,6 +26,7 @@
 
 #include "rubble/core/error.hpp"
 #include "rubble/io/scenario.hpp"
+#include "rubble/study/machine.hpp"
 #include "rubble/study/scenario_run.hpp"
 
 namespace fs = std::filesystem;
@@ -666,6 +667,37 @@ TEST(ScenarioErrors, TimeStepAboveFortyPercentOfAFedSizesRayleighTime) {
   });
   const std::string ok = fmt::format("time.step={:.6e}", 0.39 * tr9);
   EXPECT_NO_THROW({ ScenarioRun run(load_scenario(f, {ok}), RunOptions{dir.file("out3"), "", true, 1, nullptr}); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// the default skin
+
+// skin = max(0.4 r_min, min(2 x 20 steps x v_max dt, 3 r_resolved)), each bound by hand
+TEST(ScenarioSkin, DefaultFromTheFastestSpeedWithinItsBounds) {
+  // a slow bed keeps Simulation's default, 0.4 r_min
+  EXPECT_DOUBLE_EQ(scenario_skin(2e-3, 2e-3, 0.1, 1e-5), 0.8e-3);
+  // a falling charge: 40 x 4.93 m/s x 2e-5 s = 3.944 mm, within 0.4 r_min = 2 mm and 3 r = 15 mm
+  EXPECT_NEAR(scenario_skin(5e-3, 5e-3, 4.93, 2e-5), 3.944e-3, 1e-12);
+  // a hammer crusher: 40 x 52.2 m/s x 1.2e-5 s = 25 mm, capped at 3 x 7 mm fragments
+  EXPECT_NEAR(scenario_skin(15e-3, 7e-3, 52.2, 1.2e-5), 21e-3, 1e-12);
+}
+
+// The shipped machines: the hammer crusher (fastest point 41 m/s, feed 3 m/s, free fall over
+// the 3.3 m domain; fragments resolved to 14 mm) gets the capped 21 mm, and its summary says so;
+// the laboratory jaw (under 6 m/s, fed rocks of 51.5 mm at the smallest) keeps 0.4 x 25.75 mm;
+// a skin the scenario gives is kept.
+TEST(ScenarioSkin, ShippedMachinesAndAGivenSkin) {
+  const std::string dir = std::string(RUBBLE_SOURCE_DIR) + "/studies/doroszuk-krol-2022/";
+  auto skin_of = [](const std::string& f, std::vector<std::string> set) {
+    RunOptions ro;
+    ro.out_dir = "/nonexistent/unused";
+    ro.quiet = true;
+    ScenarioRun run(load_scenario(f, set), ro);
+    return run.simulation().config().skin;
+  };
+  EXPECT_NEAR(skin_of(dir + "makrum-40-80.yaml", {}), 21e-3, 1e-12);
+  EXPECT_NEAR(skin_of(dir + "lab-jaw-crusher.yaml", {}), 0.4 * 25.75e-3, 1e-12);
+  EXPECT_DOUBLE_EQ(skin_of(dir + "makrum-40-80.yaml", {"contact.skin=6 mm"}), 6e-3);
 }
 
 // ---------------------------------------------------------------------------------------------

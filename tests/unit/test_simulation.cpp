@@ -555,5 +555,86 @@ TEST(Simulation, GatheredParticlesAreTheLiveOnesInIdOrder) {
   EXPECT_EQ(near[0].r, 4e-3);
 }
 
+/// A turntable: a 40 mm plate of 16 x 16 squares (512 triangles, one mesh) turning at 20 rad/s
+/// about z, inside a fixed box, with 60 spheres (r = 0.8-1.0 mm) dropped on a 12 mm patch of
+/// it: most triangles are far from every sphere. With `lazy` off every wall moves every step.
+struct Turntable {
+  Simulation sim;
+  std::uint32_t part = 0;
+  explicit Turntable(bool lazy)
+      : sim(test::one_material("rock", 5e7, 0.3, 2500.0, 0.3, 0.5, 0.1), [&] {
+          SimConfig c;
+          c.dt = 2e-6;
+          c.skin = 0.2e-3;
+          c.lazy_walls = lazy;
+          return c;
+        }()) {
+    constexpr double kL = 40e-3;
+    constexpr int kN = 16;
+    sim.add_box({-kL, -kL, -0.01}, {kL, kL, 1.0}, "rock", {"top"});
+    part = sim.add_part("table", {MotionLaw{.kind = MotionKind::Rotation, .axis = {0, 0, 1}, .point = {0, 0, 0}, .rate = 20.0}});
+    std::vector<std::array<Vec3, 3>> tris;
+    const double h = kL / kN;
+    for (int j = 0; j < kN; ++j)
+      for (int i = 0; i < kN; ++i) {
+        const Vec3 a{-0.5 * kL + i * h, -0.5 * kL + j * h, 0}, b = a + Vec3{h, 0, 0}, c = a + Vec3{h, h, 0},
+                   d = a + Vec3{0, h, 0};
+        tris.push_back({a, b, c});
+        tris.push_back({a, c, d});
+      }
+    sim.add_mesh(tris, "rock", part);
+    const CounterRng rng(13);
+    for (std::uint64_t k = 0; k < 60; ++k) {
+      double u[4];
+      rng.uniform4(k, u);
+      ParticleInit p;
+      p.radius = 0.8e-3 + 0.2e-3 * u[3];
+      // a 5 x 4 x 3 lattice of 2.4 mm over x = 3-15 mm, |y| < 5 mm
+      p.position = {3e-3 + 2.4e-3 * static_cast<double>(k % 5) + 0.2e-3 * u[0],
+                    -4e-3 + 2.4e-3 * static_cast<double>((k / 5) % 4) + 0.2e-3 * u[1],
+                    1.2e-3 + 2.4e-3 * static_cast<double>(k / 20)};
+      p.velocity = {0, 0, -0.3};
+      sim.add_particle(p, "rock");
+    }
+  }
+};
+
+// Between list searches a step moves only the moving walls the lists hold (and their
+// neighbours, which the edge and vertex rule reads). That must be exactly the run that moves
+// every wall at every step: the same bits for every particle and the part's force and torque.
+// The lazy run must really have moved few of the 512 triangles, and walls() must hand out
+// every triangle at the part's pose afterwards.
+TEST(Walls, PlacingOnlyTheWallsInUseIsBitwiseEveryWallEveryStep) {
+  Turntable lazy(true), eager(false);
+  for (Turntable* t : {&lazy, &eager}) {
+    t->sim.setup();
+    t->sim.run(3000);
+  }
+  const StateById sl = state_by_id(lazy.sim), se = state_by_id(eager.sim);
+  std::size_t differ = 0;
+  for (const auto& [id, a] : sl) differ += a != se.at(id) ? 1 : 0;
+  EXPECT_EQ(differ, 0u) << "of " << sl.size() << " particles";
+  const Part& pl = lazy.sim.parts()[lazy.part];
+  const Part& pe = eager.sim.parts()[eager.part];
+  EXPECT_EQ(pl.force, pe.force);
+  EXPECT_EQ(pl.torque, pe.torque);
+  EXPECT_EQ(lazy.sim.neighbors().stats().wall_builds, eager.sim.neighbors().stats().wall_builds);
+  EXPECT_GE(lazy.sim.neighbors().stats().wall_builds, 3u); // steps with and without a wall search
+  // the spheres rest on the table: it carries about their weight (60 spheres of 0.8-1 mm)
+  EXPECT_LT(pl.force.z, -0.5 * 60 * 2500 * 4.0 / 3.0 * M_PI * std::pow(0.8e-3, 3) * 9.81);
+  EXPECT_GT(lazy.sim.walls_in_use(), 0u);
+  EXPECT_LT(lazy.sim.walls_in_use(), 512u / 4);
+  const auto& rest = lazy.sim.rest_walls();
+  const auto& now = lazy.sim.walls();
+  std::size_t off_pose = 0;
+  for (std::size_t e = 0; e < now.size(); ++e) {
+    if (rest[e].part != lazy.part) continue;
+    const RigidState& q = pl.pose;
+    off_pose += !(now[e].point == q.rot * rest[e].point + q.d && now[e].b == q.rot * rest[e].b + q.d &&
+                  now[e].c == q.rot * rest[e].c + q.d && now[e].normal == q.rot * rest[e].normal);
+  }
+  EXPECT_EQ(off_pose, 0u);
+}
+
 } // namespace
 } // namespace rubble

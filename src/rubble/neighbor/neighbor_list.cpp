@@ -1,6 +1,7 @@
 #include "rubble/neighbor/neighbor_list.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -64,6 +65,7 @@ StoredPair find_pair(const std::vector<Index>& begin, const std::vector<Index>& 
 
 void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                          std::span<const Index> new_to_old, LevelBase base) {
+  new_wall_version();
   keep_active_history();
   release(x0_); // rewritten below; freeing it first lowers the build's peak memory
 
@@ -257,6 +259,20 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
     span(xi.x, g.lo.x, x0, x1);
     span(xi.y, g.lo.y, y0, y1);
     span(xi.z, g.lo.z, z0, z1);
+    auto test = [&](Index j) {
+      if (L == Li && (by_id ? id[j] <= idi : j <= i)) return;
+      if (i >= owned && j >= owned) return; // two ghosts: another rank's pair
+      const double cut = ri + r[j] + skin;
+      if (norm2(x[j] - xi) < cut * cut) out.push_back(j);
+    };
+    const auto cells = static_cast<std::size_t>((x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1));
+    // a level with fewer particles than cells to visit (the coarse levels of a wide size range:
+    // a crusher's few large lumps) is tested particle by particle; its buckets are contiguous,
+    // so are its particles. Which way does not change the list: the caller sorts it
+    if (l.count <= 2 * cells) {
+      for (Index s = cell_start[l.offset]; s < cell_start[l.offset + l.mask + 1]; ++s) test(cell_items[s]);
+      continue;
+    }
     std::size_t nb = 0;
     for (std::int64_t cz = z0; cz <= z1; ++cz)
       for (std::int64_t cy = y0; cy <= y1; ++cy)
@@ -264,15 +280,8 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
     // hashed cells may collide: a bucket met twice lists its particles twice, and the caller,
     // which sorts a particle's candidates, drops the repeats (cheaper than sorting the 27
     // buckets of every particle, as this did before: a tenth of a build)
-    for (std::size_t q = 0; q < nb; ++q) {
-      for (Index s = cell_start[bl[q]]; s < cell_start[bl[q] + 1]; ++s) {
-        const Index j = cell_items[s];
-        if (L == Li && (by_id ? id[j] <= idi : j <= i)) continue;
-        if (i >= owned && j >= owned) continue; // two ghosts: another rank's pair
-        const double cut = ri + r[j] + skin;
-        if (norm2(x[j] - xi) < cut * cut) out.push_back(j);
-      }
-    }
+    for (std::size_t q = 0; q < nb; ++q)
+      for (Index s = cell_start[bl[q]]; s < cell_start[bl[q] + 1]; ++s) test(cell_items[s]);
   }
 }
 
@@ -362,7 +371,13 @@ void NeighborList::find_walls(Vec3 x, double r, double extra, std::span<const Wa
   }
 }
 
+void NeighborList::new_wall_version() {
+  static std::atomic<std::uint64_t> next{1};
+  wall_version_ = next.fetch_add(1, std::memory_order_relaxed);
+}
+
 void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index) {
+  new_wall_version();
   const std::size_t n = ps.size();
   if (num_particles() != n) throw std::logic_error("rebuild_walls: particles changed since the last build");
   // keep the active wall history, as a full build does
@@ -626,6 +641,7 @@ void NeighborList::insert_new(const ParticleStore& ps, std::span<const WallEleme
 
 void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                           std::span<const Index> kept) {
+  new_wall_version();
   const std::size_t old_n = num_particles(), n = ps.size(), nk = kept.size();
   if (old_n == 0 || nk > n || ps.removed_count() > 0)
     throw std::logic_error("NeighborList::update: no list to update, or the store holds removed particles");
@@ -715,6 +731,7 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
                            const std::vector<WallHistory>& wall_hist, const std::vector<Index>& wall_counts,
                            const std::vector<Index>& wall_elements, LevelBase base) {
   *this = NeighborList(cfg_);
+  new_wall_version();
   build(ps, walls, index, {}, base);
   stats_.builds = builds;
   if (!wall_counts.empty() || !wall_elements.empty()) {

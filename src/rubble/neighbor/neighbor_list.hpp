@@ -184,6 +184,10 @@ public:
   const Vec3* reference_positions() const { return x0_.data(); }
 
   [[nodiscard]] const NeighborStats& stats() const { return stats_; }
+  /// Names the wall lists' current content: it changes (to a value no list of any NeighborList
+  /// has had) whenever they may have changed (a build, a wall rebuild, an update, a restore),
+  /// so that a cache of what they hold knows when to refresh.
+  [[nodiscard]] std::uint64_t wall_list_version() const { return wall_version_; }
   [[nodiscard]] const NeighborConfig& config() const { return cfg_; }
   /// MPI ranks: the particles from index `n` on are ghosts (copies of other ranks' particles).
   /// The next builds list no pair of two ghosts and give ghosts no wall candidates, so that
@@ -254,6 +258,8 @@ private:
   NeighborConfig cfg_;
   std::size_t owned_ = ~std::size_t{0}; ///< particles [owned_, n) are ghosts (set_owned)
   NeighborStats stats_;
+  std::uint64_t wall_version_ = 0;
+  void new_wall_version();
   std::vector<Index> begin_, partner_;
   std::vector<Vec3> shear_, roll_;
   std::vector<Index> wbegin_, welem_;

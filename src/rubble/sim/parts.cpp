@@ -188,6 +188,11 @@ void Simulation::hinge_drift() {
 }
 
 void Simulation::move_parts(double t) {
+  pose_parts(t);
+  place_walls(true);
+}
+
+void Simulation::pose_parts(double t) {
   if (!any_moving_) return;
   for (std::size_t k = 1; k < parts_.size(); ++k) {
     Part& p = parts_[k];
@@ -200,19 +205,52 @@ void Simulation::move_parts(double t) {
     }
     wall_index_.set_pose(k, p.pose);
   }
-  const std::size_t nw = walls_.size();
+}
+
+void Simulation::place_walls(bool all) const {
+  if (!any_moving_) return;
   const Part* parts = parts_.data();
-#pragma omp parallel for schedule(static) if (nw > 4096)
-  for (std::size_t e = 0; e < nw; ++e) {
+  auto place = [&](std::size_t e) {
     const WallElement& r = rest_[e];
     const Part& p = parts[r.part];
-    if (!p.moving) continue;
+    if (!p.moving) return;
     WallElement& w = walls_[e];
     w.point = p.pose.rot * r.point + p.pose.d;
     w.b = p.pose.rot * r.b + p.pose.d;
     w.c = p.pose.rot * r.c + p.pose.d;
     w.normal = p.pose.rot * r.normal;
+  };
+  if (all) {
+    const std::size_t nw = walls_.size();
+#pragma omp parallel for schedule(static) if (nw > 4096)
+    for (std::size_t e = 0; e < nw; ++e) place(e);
+    walls_partial_ = false;
+    return;
   }
+  // only the moving elements that the wall lists hold, and those the contact filter reads
+  // beside them (the neighbours across each edge and around each vertex); the rest are placed
+  // when something reads them (sync_walls)
+  if (live_walls_version_ != nl_.wall_list_version()) {
+    live_walls_version_ = nl_.wall_list_version();
+    std::vector<unsigned char> mark(walls_.size(), 0);
+    const Index* we = nl_.wall_element();
+    for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) {
+      const WallElement& w = rest_[we[k]];
+      if (!parts_[w.part].moving) continue;
+      mark[we[k]] = 1;
+      if (w.kind != WallKind::Triangle) continue;
+      for (int c = 0; c < 3; ++c) {
+        if (w.nbr[c] != kNoElement) mark[w.nbr[c]] = 1;
+        if (w.vtx[c] == kNoElement) continue;
+        for (Index q = vtx_begin_[w.vtx[c]]; q < vtx_begin_[w.vtx[c] + 1]; ++q) mark[vtx_items_[q]] = 1;
+      }
+    }
+    live_walls_.clear();
+    for (std::size_t e = 0; e < mark.size(); ++e)
+      if (mark[e]) live_walls_.push_back(static_cast<WallSlot>(e));
+  }
+  for (const WallSlot e : live_walls_) place(e);
+  walls_partial_ = true;
 }
 
 double Simulation::part_displacement() const {

@@ -135,6 +135,12 @@ Simulation::Simulation(MaterialTable materials, SimConfig cfg) : mats_(std::move
   parts_.push_back(world);
 }
 
+void Simulation::set_skin(double skin) {
+  if (!(skin >= 0)) throw InputError(fmt::format("skin = {} m, must be >= 0", skin));
+  cfg_.skin = skin;
+  walls_changed_ = true; // the list's configuration changes: a build
+}
+
 Index Simulation::add_particle(ParticleInit p, const std::string& material) {
   p.material = mats_.id(material);
   p.density = mats_[p.material].density;
@@ -415,6 +421,7 @@ void Simulation::rebuild_lists() {
     add_ghosts(base);
     nl_.set_owned(owned());
   }
+  sync_walls();
   nl_.build(ps_, walls_, wall_index_, to_last_build_, base);
   if (dom_) import_migrant_history();
   mark_parts_built();
@@ -444,6 +451,7 @@ void Simulation::refresh_lists() {
   ps_.compact(); // keeps the order: survivors, then the new particles that stay
   rebuild_pair_table(); // new particles may bring new material pairs
   ensure_wall_index();
+  sync_walls();
   nl_.update(ps_, walls_, wall_index_, kept);
   to_last_build_.clear();
   structure_changed_ = false;
@@ -494,16 +502,20 @@ void Simulation::step(bool fuse_next) {
   lap(times_.drift);
   // 2. machine parts to their pose at the end of the step (hinges drift like particles)
   hinge_drift();
-  move_parts(static_cast<double>(steps_ + 1) * dt);
-  lap(times_.parts);
+  pose_parts(static_cast<double>(steps_ + 1) * dt);
   // 3. neighbour lists when a particle moved more than half the skin, or particles came/went;
   //    wall lists alone when a machine part moved more than half the skin (MPI: on any rank,
-  //    and the ghosts' new positions and velocities otherwise)
+  //    and the ghosts' new positions and velocities otherwise). The walls move to the new poses
+  //    first: all of them for a search, else only those the lists hold
   if (dom_) disp2 = reduce_max(disp2);
-  if (!have_ref || nl_.moved2_beyond_skin(disp2)) rebuild_lists();
+  const bool build = !have_ref || nl_.moved2_beyond_skin(disp2);
+  const bool wall_build = !build && any_moving_ && nl_.moved_beyond_skin(part_displacement());
+  place_walls(build || wall_build || !cfg_.lazy_walls);
+  lap(times_.parts);
+  if (build) rebuild_lists();
   else {
     if (dom_) update_ghosts();
-    if (any_moving_ && nl_.moved_beyond_skin(part_displacement())) {
+    if (wall_build) {
       nl_.rebuild_walls(ps_, walls_, wall_index_);
       mark_parts_built();
     }
@@ -703,6 +715,7 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
     if (nw > 100000000) ar.fail("implausible wall count");
     read.resize(nw);
   }
+  if constexpr (!reading) sync_walls(); // a step may have placed only the walls in use
   for (auto& e : reading ? read : walls_) serialize(ar, e);
   if constexpr (reading) {
     if (read.size() != walls_.size()) ar.fail(fmt::format("{} walls in the checkpoint, {} in the scenario", read.size(), walls_.size()));

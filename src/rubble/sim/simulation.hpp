@@ -54,6 +54,9 @@ struct SimConfig {
   double max_rayleigh_fraction = kMaxRayleighFraction;
   int sort_every = 10;               ///< spatial sort every N-th list build; 0 = never
   bool list_updates = true;          ///< particles that come or go update the lists; false: a full build
+  /// a step without a list search moves only the walls the lists hold (place_walls); false:
+  /// every moving wall at every step (the same bits, slower: a check)
+  bool lazy_walls = true;
   std::size_t chunk_size = 2048;     ///< fixed force chunk (independent of thread count)
   /// Sums that do not depend on the order of their terms (core/fixed_point.hpp): every force,
   /// torque and energy a particle or part collects, and the diagnostics, are added in 128-bit
@@ -94,6 +97,10 @@ public:
   const ParticleStore& particles() const { return ps_; }
   const MaterialTable& materials() const { return mats_; }
   const SimConfig& config() const { return cfg_; }
+  /// Sets the Verlet skin [m] before setup(): a scenario's default depends on its machine's
+  /// speeds, known once the machine is built (scenario_skin). A checkpoint read later restores
+  /// the skin it was written with.
+  void set_skin(double skin);
   const NeighborList& neighbors() const { return nl_; }
 
   /// Adds a particle of a named material (density from the material). Safe at run time.
@@ -151,10 +158,18 @@ public:
   /// Box of planes with inward normals. `open` lists faces left out: xmin xmax ymin ymax
   /// zmin zmax (also "top" = zmax, "bottom" = zmin).
   void add_box(Vec3 lo, Vec3 hi, const std::string& material, const std::vector<std::string>& open = {});
-  std::vector<WallElement>& walls() { return walls_; }
-  [[nodiscard]] const std::vector<WallElement>& walls() const { return walls_; }
+  std::vector<WallElement>& walls() {
+    sync_walls();
+    return walls_;
+  }
+  [[nodiscard]] const std::vector<WallElement>& walls() const {
+    sync_walls();
+    return walls_;
+  }
   /// Walls at the rest pose of their parts (as added).
   [[nodiscard]] const std::vector<WallElement>& rest_walls() const { return rest_; }
+  /// The moving wall elements the last lazily placed step moved (place_walls); 0 before one.
+  [[nodiscard]] std::size_t walls_in_use() const { return live_walls_.size(); }
 
   /// Validates the set-up (pairs, time step) and computes the initial forces.
   /// Throws InputError with both numbers when dt exceeds the Rayleigh limit.
@@ -334,7 +349,16 @@ private:
   [[nodiscard]] double reduce_max(double v) const;
   [[nodiscard]] std::uint64_t reduce_count(std::uint64_t v) const;
   // machine parts (parts.cpp)
-  void move_parts(double t);               ///< poses at t, walls moved there
+  void move_parts(double t);               ///< poses at t, every wall moved there
+  void pose_parts(double t);               ///< poses at t (parts and wall index), walls not moved
+  /// Walls to their parts' poses: all of them, or only the moving elements the wall lists hold
+  /// and their neighbours (a step without a list build reads no others; 15 % of a crusher's
+  /// step went to placing every element). Bitwise the same placement either way.
+  void place_walls(bool all) const;
+  /// Every wall at its part's pose (after a step that placed only those in use).
+  void sync_walls() const {
+    if (walls_partial_) place_walls(true);
+  }
   double part_displacement() const;        ///< largest motion of a part since its wall build
   void mark_parts_built();
   /// Part forces summed, hinge accelerations; with `advance` also the hinges' second half
@@ -347,7 +371,11 @@ private:
   MaterialTable mats_;
   SimConfig cfg_;
   ParticleStore ps_;
-  std::vector<WallElement> walls_;
+  // placed lazily (place_walls): walls_ is a cache of rest_ at the parts' poses
+  mutable std::vector<WallElement> walls_;
+  mutable bool walls_partial_ = false;          ///< some moving elements are not at their pose yet
+  mutable std::vector<WallSlot> live_walls_;    ///< the moving elements the wall lists need
+  mutable std::uint64_t live_walls_version_ = 0; ///< NeighborList::wall_list_version() of live_walls_
   std::vector<WallElement> rest_;        ///< walls at the rest pose of their part
   std::vector<Index> vtx_begin_, vtx_items_; ///< triangles around each welded vertex (CSR)
   std::vector<Part> parts_;

@@ -205,6 +205,11 @@ double max_wall_speed(const Simulation& sim) {
   return vmax;
 }
 
+double scenario_skin(double r_min, double r_resolved, double v_max, double dt) {
+  const double by_speed = 2 * kSkinBuildSteps * v_max * dt;
+  return std::max(default_skin(r_min), std::min(by_speed, kSkinMaxRadii * r_resolved));
+}
+
 std::vector<double> sample_parts(const Simulation& sim) {
   std::vector<double> out;
   const auto& parts = sim.parts();

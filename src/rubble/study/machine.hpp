@@ -26,6 +26,17 @@ double max_wall_speed(const Simulation& sim);
 /// The same bound for part k alone (a hinged part: its carrier's motion at its own reach).
 double part_max_speed(const Simulation& sim, std::size_t k);
 
+/// The Verlet skin of a scenario that gives none [m]. A list build costs far more than a step
+/// over the listed pairs, so a fast machine wants a skin its fastest particle takes about
+/// kSkinBuildSteps steps to cross (builds are triggered at half the skin), while a list of
+/// small particles grows with (r + skin)^3: the skin is 2 kSkinBuildSteps v_max dt, at most
+/// kSkinMaxRadii times the smallest resolved radius `r_resolved` (fragments included), and never
+/// below Simulation's default of 0.4 times the smallest initial or fed radius `r_min`, which a
+/// slow scenario (a bed, a stand) keeps. docs/scenario.md gives the measurements behind it.
+inline constexpr double kSkinBuildSteps = 20;
+inline constexpr double kSkinMaxRadii = 3;
+double scenario_skin(double r_min, double r_resolved, double v_max, double dt);
+
 /// Values measured on the parts (all but the world), in part order, 9 or 10 per part:
 /// fx fy fz [N] (force of the particles on the part); tx ty tz [N m] (their torque on the part
 /// about its reference point: the pin of a hinged part, the axis point of the first rotate or

@@ -113,7 +113,7 @@ void ScenarioRun::build() {
   cfg.rolling = sc_.rolling;
   cfg.limit_damping = sc_.limit_damping;
   cfg.force_dt = sc_.force_dt;
-  cfg.skin = sc_.skin > 0 ? sc_.skin : default_skin(rmin);
+  cfg.skin = sc_.skin > 0 ? sc_.skin : default_skin(rmin); // a default is set below, from the machine's speeds
   cfg.list_updates = sc_.list_updates;
   if (opt_.distributed) {
     // exact sums make the results independent of the rank count; the scenario (and so the
@@ -124,6 +124,15 @@ void ScenarioRun::build() {
   sim_ = std::make_unique<Simulation>(sc_.materials, cfg);
   if (opt_.distributed) sim_->distribute(Comm::world(), sc_.domain_min, sc_.domain_max);
   build_machine(*sim_, sc_);
+  if (!(sc_.skin > 0)) {
+    double r_resolved = rmin;
+    if (sc_.breakage.enabled)
+      for (const auto& [name, p] : sc_.breakage.materials) {
+        const double d = sc_.breakage.min_fragment > 0 ? sc_.breakage.min_fragment : p.d_min;
+        if (d > 0) r_resolved = r_resolved > 0 ? std::min(r_resolved, 0.5 * d) : 0.5 * d;
+      }
+    sim_->set_skin(scenario_skin(rmin, r_resolved, fastest_speed(), sc_.dt));
+  }
   sim_->enable_energy_audit();
   for (std::size_t k = 0; k < files.size(); ++k) load_xyz(*sim_, files[k], sc_.particles[k].file, sc_.particles[k].material);
   if (sc_.breakage.enabled) {
@@ -158,16 +167,20 @@ void ScenarioRun::build() {
   if (!sc_.measure.empty()) measure_ = std::make_unique<Measurements>(sc_.measure, *sim_, sc_.gravity);
 }
 
+double ScenarioRun::fastest_speed() const {
+  const double height = sc_.domain_max.z - sc_.domain_min.z;
+  double vfeed = 0;
+  for (const auto& f : sc_.feed) vfeed = std::max(vfeed, norm(f.velocity));
+  return max_wall_speed(*sim_) + vfeed + std::sqrt(2 * norm(sc_.gravity) * std::max(height, 0.0));
+}
+
 void ScenarioRun::check_fragment_time_step() {
   // Fragments are smaller than anything fed: the step must suit the smallest resolved
   // fragment (Rayleigh), and resolve its impact at the fastest speed in the machine. A Hertz
   // impact of a sphere on a wall at speed v lasts t_c = 2.868 (m^2 / (R E*^2 v))^(1/5)
   // (Johnson, Contact Mechanics, 11.4); with fewer than ~10 steps in it the integration
   // creates energy (measured: 4 steps per contact multiplied the kinetic energy 4.5x).
-  double height = sc_.domain_max.z - sc_.domain_min.z;
-  double vfeed = 0;
-  for (const auto& f : sc_.feed) vfeed = std::max(vfeed, norm(f.velocity));
-  const double vmax = max_wall_speed(*sim_) + vfeed + std::sqrt(2 * norm(sc_.gravity) * std::max(height, 0.0));
+  const double vmax = fastest_speed();
   for (const auto& [name, p] : sc_.breakage.materials) {
     const Material& m = sc_.materials[sc_.materials.id(name)];
     const double d = sc_.breakage.min_fragment > 0 ? sc_.breakage.min_fragment : p.d_min;
@@ -976,6 +989,7 @@ nlohmann::json ScenarioRun::summary_json(double wall_s, bool completed, double p
   summary["ended_by"] = !completed ? "signal" : ended_by_measurement() ? "measurement" : "end";
   summary["steps"] = sim_->steps();
   summary["time_step_s"] = sc_.dt;
+  summary["skin_m"] = sim_->config().skin;
   summary["particles"] = sim_->live_particles();
   summary["mass_balance_kg"] = mass_balance_json();
   if (breakage_) summary["breakage"] = breakage_json(wall_s);

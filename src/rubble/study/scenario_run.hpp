@@ -96,6 +96,10 @@ public:
   /// ...), so that a refused restart can name what differs.
   [[nodiscard]] std::vector<FingerprintPart> fingerprint_parts() const;
 
+  /// An upper bound of any particle's speed: the fastest machine point, plus the fastest feed,
+  /// plus a free fall over the domain's height [m/s] (the impact check and the default skin).
+  [[nodiscard]] double fastest_speed() const;
+
 private:
   void build();
   void apply_sinks();
