@@ -6,7 +6,9 @@
 # density within the bounds, or the reading is the poured mass over the volume, whatever the
 # density (measured: 3.8 kg read the same bulk density at 3000 and 3400 kg/m3).
 # TARGET: as shipped, rubble's own reading of the stand at Table 4's dolomite (2130 kg/m3,
-# seed 1: 1032.90 kg/m3 over the whole cylinder, with the cdt_edem rolling form; 1112.07 with the former cdt), so the calibration must give 2130 back (an
+# seed 1: 1041.16 kg/m3 over the whole cylinder, with the cdt_edem rolling form and the stand's
+# default skin of 3.36 mm since 2026-12-18; 1032.90 with the 1.93 mm before, 1112.07 with the
+# former cdt), so the calibration must give 2130 back (an
 # identifiability check). Put the laboratory's bulk density there instead, with its
 # uncertainty, and replicates: 3.
 name: density-dolomite
@@ -15,7 +17,7 @@ set: ["feed.0.total_mass=6 kg", "feed.0.rate=40 t/h"]
 parameters:
   - {name: density, key: materials.0.density, bounds: [1500, 3000], start: 2800}
 targets:
-  - {name: bulk_density, summary: measurements.whole.bulk_density_kg_m3, value: 1032.90, uncertainty: 10}
+  - {name: bulk_density, summary: measurements.whole.bulk_density_kg_m3, value: 1041.16, uncertainty: 10}
 objective: relative
 replicates: 1
 seed: 1

@@ -280,8 +280,18 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
     // hashed cells may collide: a bucket met twice lists its particles twice, and the caller,
     // which sorts a particle's candidates, drops the repeats (cheaper than sorting the 27
     // buckets of every particle, as this did before: a tenth of a build)
-    for (std::size_t q = 0; q < nb; ++q)
-      for (Index s = cell_start[bl[q]]; s < cell_start[bl[q] + 1]; ++s) test(cell_items[s]);
+    // the non-empty buckets first, without a branch (most are empty, and a branch on each was
+    // mispredicted about every other bucket), then their particles
+    std::array<Index, 27> first, last;
+    std::size_t m = 0;
+    for (std::size_t q = 0; q < nb; ++q) {
+      const Index a = cell_start[bl[q]], e = cell_start[bl[q] + 1];
+      first[m] = a;
+      last[m] = e;
+      m += e > a ? 1 : 0;
+    }
+    for (std::size_t q = 0; q < m; ++q)
+      for (Index s = first[q]; s < last[q]; ++s) test(cell_items[s]);
   }
 }
 
