@@ -229,17 +229,23 @@ void ScenarioRun::apply_sinks() {
   const Vec3 lo = sc_.domain_min, hi = sc_.domain_max;
   const double t = sim_->time();
   std::vector<ProductRecord> out;
+  // the sinks' kinds once, not a string comparison per particle and sink (a few % of a crusher's step)
+  constexpr std::size_t kKinds = 16;
+  bool plane[kKinds];
+  const std::size_t ns = sc_.sinks.size();
+  for (std::size_t k = 0; k < std::min(ns, kKinds); ++k) plane[k] = sc_.sinks[k].type == "plane";
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const auto ii = static_cast<Index>(i);
     if (!sim_->is_live(i)) continue; // MPI: on the owner
     const Vec3 x = ps.x()[i];
     std::int32_t hit = -2;
     if (x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y || x.z < lo.z || x.z > hi.z) hit = -1;
-    for (std::size_t k = 0; k < sc_.sinks.size() && hit == -2; ++k) {
+    for (std::size_t k = 0; k < ns && hit == -2; ++k) {
       const SinkSpec& s = sc_.sinks[k];
-      const bool in = s.type == "plane" ? dot(x - s.point, s.normal) > 0
-                                        : (x.x >= s.min.x && x.x <= s.max.x && x.y >= s.min.y && x.y <= s.max.y &&
-                                           x.z >= s.min.z && x.z <= s.max.z);
+      const bool is_plane = k < kKinds ? plane[k] : s.type == "plane";
+      const bool in = is_plane ? dot(x - s.point, s.normal) > 0
+                               : (x.x >= s.min.x && x.x <= s.max.x && x.y >= s.min.y && x.y <= s.max.y &&
+                                  x.z >= s.min.z && x.z <= s.max.z);
       if (in) hit = static_cast<std::int32_t>(k);
     }
     if (hit == -2) continue;
