@@ -73,6 +73,9 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
   double* dmg = ps.state(f_damage);
   double* peak = ps.state(f_peak);
   double* se = ps.state(f_strain);
+  const double* birth = ps.state(f_birth);
+  const double* generation = ps.state(f_generation);
+  const double now = sim.time();
   const CounterRng rng(set_.seed, kFractureStream);
   std::vector<Mother> breaking;
   std::vector<Index> local; // breaking[q]'s index here
@@ -89,7 +92,7 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
     // a fragment does not break again during the global damping time: it was born inside
     // its mother's contacts (with the mother's overlap, hence a far larger specific energy at
     // its smaller size) and the collision that made it is accounted for by the mother's t10
-    if (sim.time() - ps.state(f_birth)[i] < (set_.rebreak_after >= 0 ? set_.rebreak_after : P.global_damping_time)) {
+    if (now - birth[i] < (set_.rebreak_after >= 0 ? set_.rebreak_after : P.global_damping_time)) {
       peak[i] = 0;
       continue;
     }
@@ -105,7 +108,7 @@ std::size_t TavaresBreakage::apply(Simulation& sim) {
     if (e > peak[i]) peak[i] = e;
     if (loading && e >= ef[i] && strain[i] >= P.e_min) {
       breaking.push_back({ps.id()[i], ps.x()[i], ps.v()[i], ps.w()[i], ps.radius()[i], m, strain[i], ef[i],
-                          ps.state(f_generation)[i], mat});
+                          generation[i], mat});
       local.push_back(ii);
     } else if (peak[i] > 0 && e < 0.5 * peak[i]) {
       // the loading of this collision is over: damage by its peak (eqs 4-5)
