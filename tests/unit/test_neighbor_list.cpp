@@ -472,14 +472,17 @@ std::vector<WallElement> triangle_soup(int n, std::uint64_t seed) {
 /// Checks that every element within `reach` of a query point is a candidate, and that the
 /// candidates come sorted and once each, for 2000 random points in and around the soup.
 /// Returns the mean number of candidates a query.
-double check_candidates(const WallIndex& index, const std::vector<WallElement>& walls, int soup) {
+/// With `pose`, the query points are the soup's box at that pose and `walls` are the elements
+/// there (a part that moved).
+double check_candidates(const WallIndex& index, const std::vector<WallElement>& walls, int soup,
+                        const RigidState& pose = RigidState{}) {
   const CounterRng rng(99);
   std::vector<Index> out;
   std::size_t total = 0;
   for (int q = 0; q < 2000; ++q) {
     double u[4];
     rng.uniform4(q, u);
-    const Vec3 x{0.12 * u[0] - 0.01, 0.12 * u[1] - 0.01, 0.12 * u[2] - 0.01};
+    const Vec3 x = pose.rot * Vec3{0.12 * u[0] - 0.01, 0.12 * u[1] - 0.01, 0.12 * u[2] - 0.01} + pose.d;
     const double reach = 0.001 + 0.004 * u[3];
     out.clear();
     index.candidates(x, reach, out);
@@ -521,6 +524,32 @@ TEST(WallIndex, DenseTableAndSortedKeysFindEveryTriangleWithinReach) {
   // a query of reach <= 5 mm visits at most 3^3 cells of 5 mm: a small share of the 300
   EXPECT_LT(per_query_dense, 0.25 * soup);
   EXPECT_LT(per_query_keys, 0.25 * soup);
+}
+
+// A part that has turned and moved: its grid stays in the rest frame, and a query (whose far
+// parts go first by their bounding sphere at the current pose) must still find every triangle
+// within reach of the point, where the triangles are now. A query at the part's old place
+// finds none of them.
+TEST(WallIndex, AMovedPartsTrianglesAreFoundWhereTheyAreNow) {
+  const int soup = 300;
+  std::vector<WallElement> rest = triangle_soup(soup, 5);
+  for (auto& e : rest) e.part = 1;
+  WallIndex index;
+  index.build(rest, 2, 0.005);
+  RigidState pose;
+  pose.rot = rotation_matrix(Vec3{1, 2, 3} * (1 / std::sqrt(14.0)), 0.7);
+  pose.d = {0.4, -0.3, 0.2};
+  index.set_pose(1, pose);
+  std::vector<WallElement> now = rest;
+  for (auto& e : now) {
+    e.point = pose.rot * e.point + pose.d;
+    e.b = pose.rot * e.b + pose.d;
+    e.c = pose.rot * e.c + pose.d;
+  }
+  EXPECT_LT(check_candidates(index, now, soup, pose), 0.25 * soup);
+  std::vector<Index> out;
+  index.candidates(Vec3{0.05, 0.05, 0.05}, 0.005, out); // the soup's centre at rest: 0.3 m from it now
+  EXPECT_TRUE(out.empty());
 }
 
 } // namespace

@@ -32,6 +32,7 @@ void WallIndex::build(std::span<const WallElement> rest, std::size_t nparts, dou
   planes_.clear();
   grids_.assign(nparts, PartGrid{});
   pose_.assign(nparts, RigidState{});
+  world_centre_.assign(nparts, Vec3{});
   // bounding boxes and spheres per part
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<Vec3> lo(nparts, Vec3{inf, inf, inf}), hi(nparts, Vec3{-inf, -inf, -inf});
@@ -120,6 +121,11 @@ void WallIndex::candidates(Vec3 x, double reach, std::vector<Index>& out) const 
     const PartGrid& g = grids_[p];
     if (g.radius < 0) continue;
     const RigidState& s = pose_[p];
+    // far parts go before the point is mapped into their rest frame: the same sphere test in
+    // the world frame, with a margin far above its round-off, so that it drops only parts the
+    // test below drops too (the candidates do not change)
+    const double far = (g.radius + reach) * (1 + 1e-9) + 1e-12;
+    if (p != 0 && norm2(x - world_centre_[p]) > far * far) continue;
     const Vec3 xr = p == 0 ? x : transpose(s.rot) * (x - s.d);
     if (norm2(xr - g.centre) > (g.radius + reach) * (g.radius + reach)) continue;
     auto c0 = [&](double v, double o) {

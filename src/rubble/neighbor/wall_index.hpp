@@ -28,7 +28,9 @@ public:
   /// part the index does not know yet (before the first build, or for a part added since):
   /// build() is followed by set_pose() of every part.
   void set_pose(std::size_t part, const RigidState& s) {
-    if (part < pose_.size()) pose_[part] = s;
+    if (part >= pose_.size()) return;
+    pose_[part] = s;
+    world_centre_[part] = s.rot * grids_[part].centre + s.d;
   }
   [[nodiscard]] double cell() const { return cell_; }
   /// Rest-frame bounding sphere of a part's triangles (centre of their box, half its
@@ -66,6 +68,7 @@ private:
   std::vector<Index> planes_;
   std::vector<PartGrid> grids_;
   std::vector<RigidState> pose_;
+  std::vector<Vec3> world_centre_; ///< each part's bounding-sphere centre at its pose (a query's first cull)
 };
 
 } // namespace rubble
