@@ -309,18 +309,19 @@ Vec3 read_unit(const YNode& n, const char* what) {
 
 SinkSpec read_sink(const YNode& k, const Scenario& s) {
   SinkSpec out;
-  out.type = k.at("type").str();
-  if (out.type == "plane") {
+  const std::string type = k.at("type").str();
+  out.plane = type == "plane";
+  if (out.plane) {
     k.allow_keys({"name", "type", "point", "normal"});
     out.point = k.at("point").vec3(Dimension::Length);
     out.normal = read_unit(k.at("normal"), "normal");
-  } else if (out.type == "box") {
+  } else if (type == "box") {
     k.allow_keys({"name", "type", "min", "max"});
     out.min = k.at("min").vec3(Dimension::Length);
     out.max = k.at("max").vec3(Dimension::Length);
     require_box(k, out.min, out.max);
   } else {
-    k.at("type").fail(fmt::format("unknown sink type '{}' (plane, box)", out.type));
+    k.at("type").fail(fmt::format("unknown sink type '{}' (plane, box)", type));
   }
   out.name = k.str("name", fmt::format("sink{}", s.sinks.size() + 1));
   return out;

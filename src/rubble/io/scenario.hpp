@@ -82,7 +82,7 @@ struct FeedSpec {
 
 struct SinkSpec {
   std::string name;
-  std::string type; ///< "plane" or "box"
+  bool plane = false; ///< `type: plane` (else `box`), read once at input
   Vec3 point, normal; ///< plane: removes particles whose centre is on the normal's side
   Vec3 min, max;      ///< box: removes particles whose centre is inside
 };

@@ -741,8 +741,7 @@ void NeighborList::restore(const ParticleStore& ps, std::span<const WallElement>
                            const std::vector<WallHistory>& wall_hist, const std::vector<Index>& wall_counts,
                            const std::vector<Index>& wall_elements, LevelBase base) {
   *this = NeighborList(cfg_);
-  new_wall_version();
-  build(ps, walls, index, {}, base);
+  build(ps, walls, index, {}, base); // a new wall-list version (build) before anyone reads them
   stats_.builds = builds;
   if (!wall_counts.empty() || !wall_elements.empty()) {
     const std::size_t n = ps.size();

@@ -55,6 +55,7 @@ void WallIndex::build(std::span<const WallElement> rest, std::size_t nparts, dou
     if (!(lo[p].x <= hi[p].x)) continue;
     PartGrid& g = grids_[p];
     g.centre = 0.5 * (lo[p] + hi[p]);
+    world_centre_[p] = g.centre; // at the identity pose, as pose_ until set_pose()
     g.radius = 0.5 * norm(hi[p] - lo[p]);
     g.lo = lo[p] - Vec3{cell, cell, cell};
     const Vec3 ext = hi[p] - g.lo;

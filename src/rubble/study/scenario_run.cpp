@@ -113,7 +113,7 @@ void ScenarioRun::build() {
   cfg.rolling = sc_.rolling;
   cfg.limit_damping = sc_.limit_damping;
   cfg.force_dt = sc_.force_dt;
-  cfg.skin = sc_.skin > 0 ? sc_.skin : default_skin(rmin); // a default is set below, from the machine's speeds
+  cfg.skin = sc_.skin; // 0: set below from the machine's speeds (scenario_skin)
   cfg.list_updates = sc_.list_updates;
   if (opt_.distributed) {
     // exact sums make the results independent of the rank count; the scenario (and so the
@@ -128,7 +128,7 @@ void ScenarioRun::build() {
     double r_resolved = rmin;
     if (sc_.breakage.enabled)
       for (const auto& [name, p] : sc_.breakage.materials) {
-        const double d = sc_.breakage.min_fragment > 0 ? sc_.breakage.min_fragment : p.d_min;
+        const double d = smallest_fragment(p);
         if (d > 0) r_resolved = r_resolved > 0 ? std::min(r_resolved, 0.5 * d) : 0.5 * d;
       }
     sim_->set_skin(scenario_skin(rmin, r_resolved, fastest_speed(), sc_.dt));
@@ -167,6 +167,10 @@ void ScenarioRun::build() {
   if (!sc_.measure.empty()) measure_ = std::make_unique<Measurements>(sc_.measure, *sim_, sc_.gravity);
 }
 
+double ScenarioRun::smallest_fragment(const breakage::TavaresParams& p) const {
+  return sc_.breakage.min_fragment > 0 ? sc_.breakage.min_fragment : p.d_min;
+}
+
 double ScenarioRun::fastest_speed() const {
   const double height = sc_.domain_max.z - sc_.domain_min.z;
   double vfeed = 0;
@@ -183,7 +187,7 @@ void ScenarioRun::check_fragment_time_step() {
   const double vmax = fastest_speed();
   for (const auto& [name, p] : sc_.breakage.materials) {
     const Material& m = sc_.materials[sc_.materials.id(name)];
-    const double d = sc_.breakage.min_fragment > 0 ? sc_.breakage.min_fragment : p.d_min;
+    const double d = smallest_fragment(p);
     if (!(d > 0)) continue;
     const double tr = rayleigh_time(0.5 * d, m);
     if (sc_.dt > kMaxRayleighFraction * tr && !sc_.force_dt)
@@ -229,11 +233,7 @@ void ScenarioRun::apply_sinks() {
   const Vec3 lo = sc_.domain_min, hi = sc_.domain_max;
   const double t = sim_->time();
   std::vector<ProductRecord> out;
-  // the sinks' kinds once, not a string comparison per particle and sink (a few % of a crusher's step)
-  constexpr std::size_t kKinds = 16;
-  bool plane[kKinds];
   const std::size_t ns = sc_.sinks.size();
-  for (std::size_t k = 0; k < std::min(ns, kKinds); ++k) plane[k] = sc_.sinks[k].type == "plane";
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const auto ii = static_cast<Index>(i);
     if (!sim_->is_live(i)) continue; // MPI: on the owner
@@ -242,10 +242,9 @@ void ScenarioRun::apply_sinks() {
     if (x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y || x.z < lo.z || x.z > hi.z) hit = -1;
     for (std::size_t k = 0; k < ns && hit == -2; ++k) {
       const SinkSpec& s = sc_.sinks[k];
-      const bool is_plane = k < kKinds ? plane[k] : s.type == "plane";
-      const bool in = is_plane ? dot(x - s.point, s.normal) > 0
-                               : (x.x >= s.min.x && x.x <= s.max.x && x.y >= s.min.y && x.y <= s.max.y &&
-                                  x.z >= s.min.z && x.z <= s.max.z);
+      const bool in = s.plane ? dot(x - s.point, s.normal) > 0
+                              : (x.x >= s.min.x && x.x <= s.max.x && x.y >= s.min.y && x.y <= s.max.y &&
+                                 x.z >= s.min.z && x.z <= s.max.z);
       if (in) hit = static_cast<std::int32_t>(k);
     }
     if (hit == -2) continue;
@@ -511,7 +510,7 @@ std::vector<FingerprintPart> ScenarioRun::fingerprint_parts() const {
   }
   for (std::size_t si = 0; si < sc_.sinks.size(); ++si) {
     const auto& s = sc_.sinks[si];
-    w.put_str(s.type);
+    w.put_str(s.plane ? "plane" : "box"); // the fingerprint of the type as written
     w.put(s.point);
     w.put(s.normal);
     w.put(s.min);

@@ -101,6 +101,8 @@ public:
   [[nodiscard]] double fastest_speed() const;
 
 private:
+  /// The smallest fragment a breakable material is resolved to: breakage.min_fragment, or its d_min.
+  [[nodiscard]] double smallest_fragment(const breakage::TavaresParams& p) const;
   void build();
   void apply_sinks();
   /// Refuses a step too large for the smallest fragment (Rayleigh) or for its impact at the
