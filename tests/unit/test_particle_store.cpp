@@ -195,5 +195,22 @@ TEST(ParticleStore, RemoveCompactAndPermuteKeepFieldsWithIds) {
   EXPECT_EQ(ps.state(field)[i], -1.0);
 }
 
+// Ids given out of order (a written state after a spatial sort) are checked against the ids
+// in the store by lookup; a compaction drops ids, which may then be given again.
+TEST(ParticleStore, UnorderedIdsAreCheckedAfterCompaction) {
+  ParticleStore ps;
+  for (ParticleId id : {10u, 5u, 3u, 8u}) ps.add(make(1e-3, 0.1, id));
+  EXPECT_EQ(ps.size(), 4u);
+  EXPECT_THROW(ps.add(make(1e-3, 0.1, 5)), InputError);
+  ps.mark_removed(1); // id 5
+  EXPECT_EQ(ps.compact(), 1u);
+  EXPECT_NO_THROW(ps.add(make(1e-3, 0.1, 5)));
+  EXPECT_THROW(ps.add(make(1e-3, 0.1, 3)), InputError);
+  EXPECT_THROW(ps.add(make(1e-3, 0.1, 5)), InputError);
+  const Index i = ps.add(make(1e-3, 0.1)); // no id: the next after the largest
+  EXPECT_EQ(ps.id()[i], 11u);
+  EXPECT_THROW(ps.add(make(1e-3, 0.1, 11)), InputError);
+}
+
 } // namespace
 } // namespace rubble

@@ -31,9 +31,13 @@ Index ParticleStore::add(const ParticleInit& p) {
   if (!finite(p.position) || !finite(p.velocity) || !finite(p.angular_velocity))
     throw InputError(fmt::format("particle {}: non-finite position or velocity", pid));
   if (pid < next_id_ && p.id != 0) {
-    // ids given explicitly must be unique; a linear check only happens on this rare path
-    for (ParticleId q : id_)
-      if (q == pid) throw InputError(fmt::format("particle id {} used twice", pid));
+    // ids given explicitly must be unique: below next_id_ one may be taken already
+    if (!ids_known_) {
+      known_ids_.clear();
+      known_ids_.insert(id_.begin(), id_.end());
+      ids_known_ = true;
+    }
+    if (known_ids_.contains(pid)) throw InputError(fmt::format("particle id {} used twice", pid));
   }
   const double m = p.density * (4.0 / 3.0) * std::numbers::pi * p.radius * p.radius * p.radius;
   x_.push_back(p.position);
@@ -47,6 +51,7 @@ Index ParticleStore::add(const ParticleInit& p) {
   inv_i_.push_back(1.0 / (0.4 * m * p.radius * p.radius));
   mat_.push_back(p.material);
   id_.push_back(pid);
+  if (ids_known_) known_ids_.insert(pid);
   removed_.push_back(0);
   for (std::size_t k = 0; k < state_.size(); ++k) state_[k].push_back(state_fill_[k]);
   for (auto& s : id_state_) s.push_back(0);
@@ -96,6 +101,7 @@ std::size_t ParticleStore::compact() {
 }
 
 void ParticleStore::permute(std::span<const Index> perm) {
+  ids_known_ = false; // a permutation may drop particles (compact)
   std::vector<Vec3> tv;
   std::vector<double> td;
   apply_perm(x_, perm, tv);
@@ -167,6 +173,7 @@ Index ParticleStore::unpack(std::span<const std::byte> in, std::size_t& offset) 
   mat_.push_back(get_bytes<MaterialId>(in, offset));
   const auto pid = get_bytes<ParticleId>(in, offset);
   id_.push_back(pid);
+  if (ids_known_) known_ids_.insert(pid);
   removed_.push_back(0);
   for (auto& s : state_) s.push_back(get_bytes<double>(in, offset));
   for (auto& s : id_state_) s.push_back(get_bytes<ParticleId>(in, offset));
@@ -209,6 +216,7 @@ template <class Archive> void ParticleStore::serialize(Archive& ar) {
   ar.vec(inv_i_);
   ar.vec(mat_);
   ar.vec(id_);
+  if constexpr (Archive::reading) ids_known_ = false;
   ar.vec(removed_);
   const std::size_t n = id_.size();
   if constexpr (Archive::reading)

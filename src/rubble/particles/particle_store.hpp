@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <span>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "rubble/core/types.hpp"
@@ -117,6 +118,12 @@ private:
   std::vector<std::vector<ParticleId>> id_state_;
   std::vector<std::string> id_names_;
   ParticleId next_id_ = 1;
+  /// The ids in the store, kept once an explicit id below next_id_ had to be checked (a file
+  /// whose ids are not ascending, as a written state after a spatial sort): each such check is
+  /// then a lookup, not a pass over every id (a 1M-particle file took minutes to load).
+  /// Anything that drops or replaces ids clears it (`ids_known_` false).
+  std::unordered_set<ParticleId> known_ids_;
+  bool ids_known_ = false;
   std::size_t n_removed_ = 0;
 };
 
