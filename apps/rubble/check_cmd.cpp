@@ -6,10 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numbers>
+#include <sstream>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include "commands.hpp"
@@ -26,6 +29,60 @@
 namespace rubble::app {
 
 namespace fs = std::filesystem;
+
+/// This machine's speed now, in particle-steps per second on one thread: a short calibration
+/// run (about half a second) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
+/// with its contact and rolling model, pressed 1 um into each other on a cubic lattice in a box
+/// open at the top (six contacts each, as in a settled bed) and given random velocities of 1 cm/s. It
+/// measures what a fixed rate cannot: this CPU, and whatever else is running on it now. A
+/// flowing or crushing charge rebuilds its lists more often and costs more per particle-step
+/// (docs/benchmarks.md gives measured rates of both kinds).
+double measured_rate(const Scenario& sc) {
+  const int threads = set_threads(0);
+  set_threads(1);
+  SimConfig cfg;
+  cfg.rolling = sc.rolling;
+  cfg.limit_damping = sc.limit_damping;
+  cfg.exact_sums = sc.exact_sums; // 20-30 % slower: the estimate must know
+  const Material& m = sc.materials[0];
+  const double r = 5e-3;
+  cfg.dt = 0.2 * rayleigh_time(r, m);
+  Simulation sim(sc.materials, cfg);
+  const int k = 16;
+  const double a = 2 * r * (1 - 1e-4);
+  // a floor and four side walls, so that the pressed lattice cannot spread and keeps its contacts
+  const double side = k * a;
+  sim.add_plane({0, 0, 0}, {0, 0, 1}, m.name);
+  sim.add_plane({0, 0, 0}, {1, 0, 0}, m.name);
+  sim.add_plane({side, 0, 0}, {-1, 0, 0}, m.name);
+  sim.add_plane({0, 0, 0}, {0, 1, 0}, m.name);
+  sim.add_plane({0, side, 0}, {0, -1, 0}, m.name);
+  const CounterRng rng(2027, 0);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j)
+      for (int l = 0; l < k; ++l) {
+        double u[4];
+        rng.uniform4(static_cast<std::uint64_t>((i * k + j) * k + l), u);
+        ParticleInit q;
+        q.position = {r + i * a, r + j * a, r + l * a};
+        q.velocity = {0.02 * (u[0] - 0.5), 0.02 * (u[1] - 0.5), 0.02 * (u[2] - 0.5)};
+        q.radius = r;
+        q.material = 0;
+        q.density = m.density;
+        sim.add_particle(q);
+      }
+  sim.run(20);
+  std::size_t steps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double wall = 0;
+  while (wall < 0.5 || steps < 100) {
+    sim.run(50);
+    steps += 50;
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  set_threads(threads);
+  return static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / wall;
+}
 
 namespace {
 
@@ -108,60 +165,6 @@ double report_scenario(const Scenario& sc, bool quiet) {
   return steps * (static_cast<double>(initial) + 0.5 * fed_particles);
 }
 
-/// This machine's speed now, in particle-steps per second on one thread: a short calibration
-/// run (about half a second) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
-/// with its contact and rolling model, pressed 1 um into each other on a cubic lattice in a box
-/// open at the top (six contacts each, as in a settled bed) and given random velocities of 1 cm/s. It
-/// measures what a fixed rate cannot: this CPU, and whatever else is running on it now. A
-/// flowing or crushing charge rebuilds its lists more often and costs more per particle-step
-/// (docs/benchmarks.md gives measured rates of both kinds).
-double measured_rate(const Scenario& sc) {
-  const int threads = set_threads(0);
-  set_threads(1);
-  SimConfig cfg;
-  cfg.rolling = sc.rolling;
-  cfg.limit_damping = sc.limit_damping;
-  cfg.exact_sums = sc.exact_sums; // 20-30 % slower: the estimate must know
-  const Material& m = sc.materials[0];
-  const double r = 5e-3;
-  cfg.dt = 0.2 * rayleigh_time(r, m);
-  Simulation sim(sc.materials, cfg);
-  const int k = 16;
-  const double a = 2 * r * (1 - 1e-4);
-  // a floor and four side walls, so that the pressed lattice cannot spread and keeps its contacts
-  const double side = k * a;
-  sim.add_plane({0, 0, 0}, {0, 0, 1}, m.name);
-  sim.add_plane({0, 0, 0}, {1, 0, 0}, m.name);
-  sim.add_plane({side, 0, 0}, {-1, 0, 0}, m.name);
-  sim.add_plane({0, 0, 0}, {0, 1, 0}, m.name);
-  sim.add_plane({0, side, 0}, {0, -1, 0}, m.name);
-  const CounterRng rng(2027, 0);
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; j < k; ++j)
-      for (int l = 0; l < k; ++l) {
-        double u[4];
-        rng.uniform4(static_cast<std::uint64_t>((i * k + j) * k + l), u);
-        ParticleInit q;
-        q.position = {r + i * a, r + j * a, r + l * a};
-        q.velocity = {0.02 * (u[0] - 0.5), 0.02 * (u[1] - 0.5), 0.02 * (u[2] - 0.5)};
-        q.radius = r;
-        q.material = 0;
-        q.density = m.density;
-        sim.add_particle(q);
-      }
-  sim.run(20);
-  std::size_t steps = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  double wall = 0;
-  while (wall < 0.5 || steps < 100) {
-    sim.run(50);
-    steps += 50;
-    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  set_threads(threads);
-  return static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / wall;
-}
-
 /// Builds and sets up what a run builds before its first step (meshes and generators placed,
 /// particle files, feeders, parts and hinges, breakage and its step checks, measurements, the
 /// checkpoint given with --restart); throws what the run would throw. Prints the parts.
@@ -214,28 +217,109 @@ FileKind file_kind(const std::string& file) {
   return FileKind::Scenario;
 }
 
+/// What an earlier run of the same study and profile cost, per run: its particle-steps
+/// (wall_time_s x particle_steps_per_s, which summary.json gives) and wall time, from the
+/// results folder that is committed with a study (`results/` beside the study file: study.json
+/// names the study and profile, figures.csv has every figure of every done run). Only the
+/// runs of that folder; empty when there is none, or it belongs to another study or profile.
+/// `probe_rate` is the probe bed's rate where they ran, as the study started (0: not recorded).
+struct EarlierRun {
+  double particle_steps = 0, wall_s = 0;
+};
+std::map<std::string, EarlierRun> earlier_runs(const std::string& study_file, const study::StudySpec& spec,
+                                               fs::path& where, double& probe_rate) {
+  std::map<std::string, EarlierRun> runs;
+  probe_rate = 0;
+  where = fs::path(study_file).parent_path() / "results";
+  std::ifstream js(where / "study.json");
+  if (!js) return runs;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(js);
+    if (j.value("name", "") != spec.name || j.value("profile", "") != spec.profile) return runs;
+    probe_rate = j.value("probe_rate_ps_per_s", 0.0);
+  } catch (const std::exception&) {
+    return runs; // not a study's record: the estimate goes without it
+  }
+  std::ifstream csv(where / "figures.csv");
+  std::map<std::string, double> wall, rate;
+  std::string line;
+  std::getline(csv, line); // run,variant,replicate,figure,value
+  while (std::getline(csv, line)) {
+    std::vector<std::string> col;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) col.push_back(c);
+    if (col.size() != 5) continue;
+    try {
+      if (col[3] == "wall_time_s") wall[col[0]] = std::stod(col[4]);
+      if (col[3] == "particle_steps_per_s") rate[col[0]] = std::stod(col[4]);
+    } catch (const std::exception&) {
+    }
+  }
+  for (const auto& [id, w] : wall)
+    if (rate.contains(id) && w > 0 && rate[id] > 0) runs[id] = {w * rate[id], w};
+  return runs;
+}
+
 int check_study(const std::string& file, const std::string& profile) {
   const study::StudySpec spec = study::load_study(file, profile);
   const auto runs = study::plan_runs(spec);
   fmt::print("{}: study '{}' ({} profile) is valid: {} variants, {} runs on {} cores\n", file, spec.name, spec.profile,
              spec.variants.size(), runs.size(), spec.cores);
-  double total = 0, rate = 0;
+  // breakage adds fragments that the feed's count does not know: where the committed results
+  // have the run, its particle-steps are the estimate (they depend on the study, not on the
+  // machine); the probe bed's rate then turns them into this machine's time
+  fs::path results;
+  double earlier_probe = 0;
+  const std::map<std::string, EarlierRun> earlier = earlier_runs(file, spec, results, earlier_probe);
+  double total = 0, rate = 0, before = 0, earlier_wall = 0, earlier_ps = 0;
+  std::size_t from_earlier = 0;
   for (const auto& r : runs) {
     Scenario sc = load_scenario(r.scenario_file, r.set);
     sc.seed = r.seed;
     if (rate == 0) rate = measured_rate(sc);
     const double ps = report_scenario(sc, true);
-    total += ps;
+    const auto e = earlier.find(r.id);
+    before += ps;
+    if (e != earlier.end()) {
+      total += e->second.particle_steps;
+      earlier_ps += e->second.particle_steps;
+      earlier_wall += e->second.wall_s;
+      ++from_earlier;
+    } else {
+      total += ps;
+    }
     if (r.replicate == 1) {
       probe_setup(sc, {}, true);
-      fmt::print("  {}: {} ({}), t = {} s, about {:.3g} particle-steps a run{}; set up and checked\n", r.variant,
-                 r.scenario, fs::proximate(r.scenario_file).string(), sc.end, ps,
-                 sc.breakage.enabled ? " (before breakage adds fragments)" : "");
+      std::string cost = fmt::format("about {:.3g} particle-steps a run{}", ps,
+                                     sc.breakage.enabled ? " before breakage adds fragments" : "");
+      if (e != earlier.end())
+        cost += fmt::format(", {:.3g} in the earlier run ({:.2f} times)", e->second.particle_steps,
+                            e->second.particle_steps / ps);
+      fmt::print("  {}: {} ({}), t = {} s, {}; set up and checked\n", r.variant, r.scenario,
+                 fs::proximate(r.scenario_file).string(), sc.end, cost);
     }
   }
+  if (from_earlier > 0) {
+    fmt::print("  earlier run ({}): {} of the {} runs, {:.3g} particle-steps against {:.3g} counted from the feed; "
+               "they took {:.2g} core-hours where they ran, at {:.3g} particle-steps/s per core\n",
+               fs::proximate(results).string(), from_earlier, runs.size(), total, before, earlier_wall / 3600,
+               earlier_ps / earlier_wall);
+  }
   fmt::print("  expected cost: about {:.3g} particle-steps, {:.2g} core-hours at {:.3g} particle-steps/s per core (measured "
-             "now on a probe bed)\n",
-             total, total / rate / 3600, rate);
+             "now on a probe bed{})\n",
+             total, total / rate / 3600, rate,
+             from_earlier == runs.size() ? "; particle-steps of the earlier run"
+             : from_earlier > 0          ? "; particle-steps of the earlier run where it has the run, else from the feed"
+                                         : "");
+  // a crushing charge costs more per particle-step than the probe bed (list builds, walls,
+  // breakage), and runs side by side share the memory: the earlier run's own core time, scaled
+  // by how fast the probe bed ran there and runs here, carries all of that
+  if (from_earlier > 0 && earlier_probe > 0) {
+    const double hours = (earlier_wall * earlier_probe / rate + (total - earlier_ps) / rate) / 3600;
+    fmt::print("  from the earlier run's core time: about {:.2g} core-hours, {:.2g} h on {} cores (the probe bed ran at "
+               "{:.3g} particle-steps/s there, {:.3g} here)\n",
+               hours, hours / spec.cores, spec.cores, earlier_probe, rate);
+  }
   return 0;
 }
 

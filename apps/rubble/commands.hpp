@@ -77,3 +77,12 @@ int run_calibrate_file(const CalibrateCliOptions& o);
 int set_threads(int n);
 
 } // namespace rubble::app
+namespace rubble {
+struct Scenario;
+}
+namespace rubble::app {
+/// This machine's particle-steps per second on one thread now, from half a second of a probe
+/// bed with the scenario's first material and contact model (check_cmd.cpp).
+double measured_rate(const Scenario& sc);
+
+} // namespace rubble::app

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "rubble/core/error.hpp"
+#include "rubble/io/scenario.hpp"
 #include "rubble/study/calibrate.hpp"
 #include "rubble/study/study.hpp"
 
@@ -67,6 +68,11 @@ int run_study_file(const StudyCliOptions& o) {
   }
   so.quiet = o.quiet;
   so.report_only = o.report_only;
+  // this machine's speed as the study starts (half a second), for a later `rubble check`
+  if (!o.report_only) {
+    const auto runs = study::plan_runs(spec);
+    if (!runs.empty()) so.probe_rate = measured_rate(load_scenario(runs.front().scenario_file, runs.front().set));
+  }
   so.stop = &g_study_stop;
   stop_on_signals();
   return study::run_study(spec, so);

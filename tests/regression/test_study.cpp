@@ -52,6 +52,10 @@ TEST(Study, QuickProfileRunsThePipelineToTheReport) {
   ASSERT_EQ(r.code, 0) << describe(args, r);
   const auto manifest = read_json(out + "/study.json");
   ASSERT_EQ(manifest.at("profile"), "quick");
+  // the probe bed's rate as the study started, for a later `rubble check` (a measured speed:
+  // positive and finite)
+  const double probe = manifest.value("probe_rate_ps_per_s", 0.0);
+  EXPECT_TRUE(std::isfinite(probe) && probe > 0) << probe;
   std::vector<double> d50, d80;
   std::size_t runs = 0;
   for (const auto& run : manifest.at("runs")) {
@@ -105,6 +109,62 @@ variants:
   - {{name: b, scenario: box, set: ["feed.0.rate=30 t/h"]}}
 )",
                                              kSource, end));
+}
+
+/// The number printed after `prefix` in `text` (NaN if it is not there).
+double number_after(const std::string& text, const std::string& prefix) {
+  const auto at = text.find(prefix);
+  if (at == std::string::npos) return NAN;
+  return std::stod(text.substr(at + prefix.size()));
+}
+
+// `rubble check` on a study takes the particle-steps of an earlier run of the same study and
+// profile from the results folder beside it (wall_time_s x particle_steps_per_s of each run in
+// figures.csv), and counts from the feed the runs it does not have. The printed figures have 3
+// significant digits, so each is within 0.5 % of the value it stands for: the sum is checked to 1 %.
+TEST(Study, CheckEstimatesFromTheEarlierRunsParticleSteps) {
+  TempDir dir;
+  const std::string study = small_study(dir, "0.1 s");
+  fs::create_directories(dir.file("results"));
+  // run a/r1 took 10 h at 2e6 particle-steps/s, where the probe bed ran at 1e7
+  auto record = [&](const std::string& profile) {
+    dir.write("results/study.json",
+              fmt::format(R"({{"name": "small", "profile": "{}", "probe_rate_ps_per_s": 1e7}})", profile));
+    dir.write("results/figures.csv", "run,variant,replicate,figure,value\n"
+                                     "a/r1,a,1,d50_mm,1.5\n"
+                                     "a/r1,a,1,wall_time_s,36000\n"
+                                     "a/r1,a,1,particle_steps_per_s,2e6\n");
+  };
+  record("full");
+  const std::vector<std::string> args{"check", study};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  EXPECT_NE(r.output.find("7.2e+10 in the earlier run"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 of the 2 runs"), std::string::npos) << r.output;
+  // variant b is counted from its feed, as without the results folder
+  const auto b = r.output.find("  b: box");
+  ASSERT_NE(b, std::string::npos) << r.output;
+  const double feed_b = number_after(r.output.substr(b), "about ");
+  const double total = number_after(r.output, "expected cost: about ");
+  EXPECT_NEAR(total, 7.2e10 + feed_b, 0.01 * (7.2e10 + feed_b)) << r.output;
+  EXPECT_NE(r.output.find("at 2e+06 particle-steps/s per core"), std::string::npos) << r.output;
+  // the earlier core time scaled by the probe rates: 10 h x 1e7 / (this machine's probe rate);
+  // printed to 2 significant digits (5 % at most), the rate to 3
+  const double here = number_after(r.output, "core-hours at ");
+  ASSERT_GT(here, 0) << r.output;
+  const double hours = (36000 * 1e7 / here + feed_b / here) / 3600;
+  EXPECT_NEAR(number_after(r.output, "from the earlier run's core time: about "), hours, 0.06 * hours) << r.output;
+
+  // another profile's results are not this one's
+  record("quick");
+  const Result q = run(dir, args);
+  ASSERT_EQ(q.code, 0) << describe(args, q);
+  EXPECT_EQ(q.output.find("earlier run"), std::string::npos) << q.output;
+  EXPECT_EQ(q.output.find("from the earlier run's core time"), std::string::npos) << q.output;
+  const auto a = q.output.find("  a: box");
+  ASSERT_NE(a, std::string::npos) << q.output;
+  const double feed_a = number_after(q.output.substr(a), "about ");
+  EXPECT_NEAR(number_after(q.output, "expected cost: about "), feed_a + feed_b, 0.01 * (feed_a + feed_b)) << q.output;
 }
 
 TEST(Study, ResumesAfterAStopAndEndsAsIfNeverStopped) {

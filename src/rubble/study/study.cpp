@@ -332,7 +332,7 @@ void write_record(const RunState& rs, const fs::path& out) {
 }
 
 void write_manifest(const StudySpec& spec, const std::vector<RunState>& runs, const fs::path& out, double wall,
-                    int cores, int ranks) {
+                    int cores, int ranks, double probe_rate) {
   json j;
   j["name"] = spec.name;
   j["title"] = spec.title;
@@ -342,6 +342,7 @@ void write_manifest(const StudySpec& spec, const std::vector<RunState>& runs, co
   j["threads_per_run"] = spec.threads_per_run;
   j["ranks_per_run"] = ranks;
   j["wall_time_s"] = wall;
+  if (probe_rate > 0) j["probe_rate_ps_per_s"] = probe_rate;
   json vs = json::array();
   for (const auto& v : spec.variants)
     vs.push_back({{"name", v.name}, {"label", v.label}, {"scenario", v.scenario}, {"replicates", v.replicates},
@@ -398,10 +399,12 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  double prior_wall = 0;
+  double prior_wall = 0, probe = opt.probe_rate;
   if (fs::exists(out / "study.json")) {
     try {
-      prior_wall = json::parse(read_text((out / "study.json").string())).value("wall_time_s", 0.0);
+      const json prior = json::parse(read_text((out / "study.json").string()));
+      prior_wall = prior.value("wall_time_s", 0.0);
+      if (probe <= 0) probe = prior.value("probe_rate_ps_per_s", 0.0);
     } catch (const std::exception&) {
     }
   }
@@ -411,7 +414,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
     fmt::print("study {} ({} profile): {} runs, {} done already; {} at a time x {}{} thread(s); folder {}\n", spec.name,
                spec.profile, runs.size(), already, slots, ranks > 1 ? fmt::format("{} ranks x ", ranks) : std::string(),
                threads, out.string());
-  write_manifest(spec, runs, out, prior_wall, cores, ranks);
+  write_manifest(spec, runs, out, prior_wall, cores, ranks, probe);
   if (opt.report_only) {
     make_report(opt, out);
     return 0;
@@ -453,7 +456,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
       r.pid = launch(ranks > 1 ? opt.mpiexec : opt.exe, args, (out / r.plan.dir / "log.txt").string());
       r.started = std::chrono::steady_clock::now();
       ++running;
-      write_manifest(spec, runs, out, prior_wall + elapsed(), cores, ranks);
+      write_manifest(spec, runs, out, prior_wall + elapsed(), cores, ranks, probe);
     }
     if (running == 0 && (stopping || next >= queue.size())) break;
     // reap finished runs
@@ -472,7 +475,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
                                                                     : Status::Failed;
         if (r.status == Status::Done) r.progress = 1;
         write_record(r, out);
-        write_manifest(spec, runs, out, prior_wall + elapsed(), cores, ranks);
+        write_manifest(spec, runs, out, prior_wall + elapsed(), cores, ranks, probe);
         if (r.status == Status::Failed && !opt.quiet)
           fmt::print(stderr, "{}run {} failed (exit {}); its log: {}\n", tty ? "\n" : "", r.plan.id, r.exit_code,
                      (out / r.plan.dir / "log.txt").string());
@@ -514,7 +517,7 @@ int run_study(const StudySpec& spec, const StudyOptions& opt) {
   }
   if (tty && !opt.quiet) fmt::print("\n");
   const double wall = prior_wall + elapsed();
-  write_manifest(spec, runs, out, wall, cores, ranks);
+  write_manifest(spec, runs, out, wall, cores, ranks, probe);
   const auto count = [&](Status s) { return std::count_if(runs.begin(), runs.end(), [&](const RunState& r) { return r.status == s; }); };
   if (!opt.quiet)
     fmt::print("study {}: {} done, {} failed, {} interrupted, {} pending; wall {} (this session {})\n", spec.name,

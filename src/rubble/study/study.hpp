@@ -96,6 +96,10 @@ struct StudyOptions {
   bool quiet = false;
   bool report_only = false;         ///< do not run anything; write the report of what is there
   const std::atomic<bool>* stop = nullptr; ///< set on SIGINT/SIGTERM
+  /// this machine's particle-steps per second on one thread (`rubble check`'s probe bed) as the
+  /// study starts, kept in study.json so that a later `rubble check` can scale the runs' wall
+  /// times to its own machine; 0: not measured (the one already in study.json stays)
+  double probe_rate = 0;
 };
 
 /// Runs (or resumes) the study and writes its report. Returns the exit status: 0 when every
