@@ -135,6 +135,11 @@ TEST(Study, CheckEstimatesFromTheEarlierRunsParticleSteps) {
                                      "a/r1,a,1,wall_time_s,36000\n"
                                      "a/r1,a,1,particle_steps_per_s,2e6\n");
   };
+  // the particle-steps check counts from the feed of a variant (the line of its run): NaN if absent
+  auto feed_count = [](const std::string& out, const std::string& variant) {
+    const auto at = out.find("  " + variant + ": box");
+    return at == std::string::npos ? NAN : number_after(out.substr(at), "about ");
+  };
   record("full");
   const std::vector<std::string> args{"check", study};
   const Result r = run(dir, args);
@@ -142,9 +147,8 @@ TEST(Study, CheckEstimatesFromTheEarlierRunsParticleSteps) {
   EXPECT_NE(r.output.find("7.2e+10 in the earlier run"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("1 of the 2 runs"), std::string::npos) << r.output;
   // variant b is counted from its feed, as without the results folder
-  const auto b = r.output.find("  b: box");
-  ASSERT_NE(b, std::string::npos) << r.output;
-  const double feed_b = number_after(r.output.substr(b), "about ");
+  const double feed_b = feed_count(r.output, "b");
+  ASSERT_GT(feed_b, 0) << r.output;
   const double total = number_after(r.output, "expected cost: about ");
   EXPECT_NEAR(total, 7.2e10 + feed_b, 0.01 * (7.2e10 + feed_b)) << r.output;
   EXPECT_NE(r.output.find("at 2e+06 particle-steps/s per core"), std::string::npos) << r.output;
@@ -161,9 +165,8 @@ TEST(Study, CheckEstimatesFromTheEarlierRunsParticleSteps) {
   ASSERT_EQ(q.code, 0) << describe(args, q);
   EXPECT_EQ(q.output.find("earlier run"), std::string::npos) << q.output;
   EXPECT_EQ(q.output.find("from the earlier run's core time"), std::string::npos) << q.output;
-  const auto a = q.output.find("  a: box");
-  ASSERT_NE(a, std::string::npos) << q.output;
-  const double feed_a = number_after(q.output.substr(a), "about ");
+  const double feed_a = feed_count(q.output, "a");
+  ASSERT_GT(feed_a, 0) << q.output;
   EXPECT_NEAR(number_after(q.output, "expected cost: about "), feed_a + feed_b, 0.01 * (feed_a + feed_b)) << q.output;
 }
 
