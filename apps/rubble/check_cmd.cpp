@@ -260,6 +260,46 @@ std::map<std::string, EarlierRun> earlier_runs(const std::string& study_file, co
   return runs;
 }
 
+/// A scenario checked as it is (no --set): the runs of the studies beside it that ran the same
+/// file with no overrides (seeds aside), from those studies' committed results. Prints their
+/// mean particle-steps a run and, where the study recorded its probe rate, their mean core time
+/// scaled to this machine; prints nothing when there are none.
+void report_earlier_runs_of(const std::string& file, double feed_count, double rate) {
+  std::error_code ec;
+  const fs::path dir = fs::path(file).parent_path().empty() ? fs::path(".") : fs::path(file).parent_path();
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const fs::path p = entry.path();
+    if (p.extension() != ".yaml" || file_kind(p.string()) != FileKind::Study) continue;
+    study::StudySpec spec;
+    try {
+      spec = study::load_study(p.string());
+    } catch (const std::exception&) {
+      continue; // a broken study is its own check's business
+    }
+    fs::path results;
+    double probe = 0;
+    const auto earlier = earlier_runs(p.string(), spec, results, probe);
+    double ps = 0, wall = 0;
+    std::size_t n = 0;
+    for (const auto& r : study::plan_runs(spec)) {
+      const auto e = earlier.find(r.id);
+      if (!r.set.empty() || e == earlier.end() || !fs::equivalent(r.scenario_file, file, ec)) continue;
+      ps += e->second.particle_steps;
+      wall += e->second.wall_s;
+      ++n;
+    }
+    if (n == 0) continue;
+    ps /= static_cast<double>(n);
+    wall /= static_cast<double>(n);
+    fmt::print("  earlier runs of this file as it is: {} in study '{}' ({}), {:.3g} particle-steps a run ({:.2f} times the "
+               "count from the feed), {:.3g} s at this machine's probe rate{}\n",
+               n, spec.name, fs::proximate(results).string(), ps, ps / feed_count, ps / rate,
+               probe > 0 ? fmt::format("; their core time scaled by the probe rates ({:.3g} there): {:.3g} s", probe,
+                                       wall * probe / rate)
+                         : std::string());
+  }
+}
+
 int check_study(const std::string& file, const std::string& profile) {
   const study::StudySpec spec = study::load_study(file, profile);
   const auto runs = study::plan_runs(spec);
@@ -389,6 +429,7 @@ int check_file(const std::string& file, const std::vector<std::string>& sets, co
   fmt::print("  expected cost: about {:.3g} particle-steps, {:.0f} s at {:.3g} particle-steps/s per core (measured now "
              "on a probe bed{})\n",
              ps, ps / rate, rate, sc.breakage.enabled ? "; breakage adds fragments and costs more" : "");
+  if (sc.breakage.enabled && sets.empty() && restart.empty()) report_earlier_runs_of(file, ps, rate);
   if (world.size() > 1)
     fmt::print("  on {} ranks: about {:.0f} s at that rate per rank (measured with exact sums, which a distributed run has)\n",
                world.size(), ps / (rate * world.size()));

@@ -170,6 +170,66 @@ TEST(Study, CheckEstimatesFromTheEarlierRunsParticleSteps) {
   EXPECT_NEAR(number_after(q.output, "expected cost: about "), feed_a + feed_b, 0.01 * (feed_a + feed_b)) << q.output;
 }
 
+// `rubble check` on a breakage scenario as it is reports the runs of a study beside it that ran
+// the same file with no overrides, from that study's committed results: here 2 of its 3 runs
+// (the third has an override), 1e8 and 3e8 particle-steps, so 2e8 a run on average; their wall
+// times 100 s and 200 s at a probe rate of 1e7 there give (150 s x 1e7 / rate here). Printed
+// to 3 significant digits: within 1 %.
+TEST(Study, CheckOfABreakageScenarioReportsTheStudyRunsOfIt) {
+  TempDir dir;
+  const std::string scenario = dir.write("box.yaml", fmt::format(R"(name: box
+materials: {{include: {}/materials/kghm-copper-ore.yaml}}
+contact: {{model: hertz_mindlin, rolling: cdt_edem}}
+domain: {{min: [-0.05, -0.05, -0.05], max: [0.25, 0.25, 0.6]}}
+time: {{step: 1e-5 s, end: 0.1 s}}
+geometry:
+  - {{name: box, type: box, material: cast_steel, min: [0, 0, 0], max: [0.2, 0.2, 0.55], open: [top]}}
+feed:
+  - name: ore
+    region: {{type: box, min: [0.01, 0.01, 0.30], max: [0.19, 0.19, 0.50]}}
+    rate: 40 t/h
+    velocity: [0, 0, -1 m/s]
+    lithology: {{dolomite: 1}}
+    size_classes: [{{range: [8 mm, 11.3 mm], fraction: 1}}]
+breakage:
+  model: tavares
+  min_fragment: 5 mm
+  materials: {{dolomite: {{preset: dolomite}}}}
+output: {{every: 0.05 s, checkpoint_every: 0, vtk: false, plots: false}}
+)",
+                                                                 kSource));
+  dir.write("s.yaml", R"(name: s
+scenarios:
+  box: {file: box.yaml}
+variants:
+  - {name: a, scenario: box, replicates: 2}
+  - {name: b, scenario: box, set: ["feed.0.rate=30 t/h"]}
+)");
+  fs::create_directories(dir.file("results"));
+  dir.write("results/study.json", R"({"name": "s", "profile": "full", "probe_rate_ps_per_s": 1e7})");
+  dir.write("results/figures.csv", "run,variant,replicate,figure,value\n"
+                                   "a/r1,a,1,wall_time_s,100\n"
+                                   "a/r1,a,1,particle_steps_per_s,1e6\n"
+                                   "a/r2,a,2,wall_time_s,200\n"
+                                   "a/r2,a,2,particle_steps_per_s,1.5e6\n"
+                                   "b/r1,b,1,wall_time_s,1000\n"
+                                   "b/r1,b,1,particle_steps_per_s,1e6\n");
+  const std::vector<std::string> args{"check", scenario};
+  const Result r = run(dir, args);
+  ASSERT_EQ(r.code, 0) << describe(args, r);
+  EXPECT_NE(r.output.find("earlier runs of this file as it is: 2 in study 's'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("2e+08 particle-steps a run"), std::string::npos) << r.output;
+  const double here = number_after(r.output, "s at ");
+  ASSERT_GT(here, 0) << r.output;
+  const double scaled = number_after(r.output, "scaled by the probe rates (1e+07 there): ");
+  EXPECT_NEAR(scaled, 150 * 1e7 / here, 0.01 * 150 * 1e7 / here) << r.output;
+  // with an override the scenario is not the one those runs ran
+  const std::vector<std::string> over{"check", scenario, "--set", "feed.0.rate=30 t/h"};
+  const Result o = run(dir, over);
+  ASSERT_EQ(o.code, 0) << describe(over, o);
+  EXPECT_EQ(o.output.find("earlier runs of this file"), std::string::npos) << o.output;
+}
+
 TEST(Study, ResumesAfterAStopAndEndsAsIfNeverStopped) {
   TempDir dir;
   const std::string study = small_study(dir, "0.16 s");
