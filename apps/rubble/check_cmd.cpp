@@ -267,9 +267,12 @@ std::map<std::string, EarlierRun> earlier_runs(const std::string& study_file, co
 void report_earlier_runs_of(const std::string& file, double feed_count, double rate) {
   std::error_code ec;
   const fs::path dir = fs::path(file).parent_path().empty() ? fs::path(".") : fs::path(file).parent_path();
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const fs::path p = entry.path();
-    if (p.extension() != ".yaml" || file_kind(p.string()) != FileKind::Study) continue;
+  std::vector<fs::path> files; // in name order, so that the report does not depend on the file system's
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  for (const fs::path& p : files) {
+    if (file_kind(p.string()) != FileKind::Study) continue;
     study::StudySpec spec;
     try {
       spec = study::load_study(p.string());
