@@ -9,7 +9,6 @@
 #include <fstream>
 #include <map>
 #include <numbers>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -17,6 +16,7 @@
 
 #include "commands.hpp"
 #include "rubble/core/error.hpp"
+#include "rubble/io/csv.hpp"
 #include "rubble/core/random.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/xyz_reader.hpp"
@@ -222,32 +222,34 @@ FileKind file_kind(const std::string& file) {
 /// results folder that is committed with a study (`results/` beside the study file: study.json
 /// names the study and profile, figures.csv has every figure of every done run). Only the
 /// runs of that folder; empty when there is none, or it belongs to another study or profile.
-/// `probe_rate` is the probe bed's rate where they ran, as the study started (0: not recorded).
 struct EarlierRun {
   double particle_steps = 0, wall_s = 0;
 };
-std::map<std::string, EarlierRun> earlier_runs(const std::string& study_file, const study::StudySpec& spec,
-                                               fs::path& where, double& probe_rate) {
-  std::map<std::string, EarlierRun> runs;
-  probe_rate = 0;
-  where = fs::path(study_file).parent_path() / "results";
-  std::ifstream js(where / "study.json");
-  if (!js) return runs;
+struct EarlierResults {
+  std::map<std::string, EarlierRun> runs; ///< by run id (variant/r<k>)
+  fs::path folder;                        ///< where they were read from
+  double probe_rate = 0; ///< the probe bed's rate where they ran, as the study started (0: not recorded)
+  /// `wall_s` of core time there as seconds on this machine, whose probe bed runs at `rate_here`
+  [[nodiscard]] double seconds_here(double wall_s, double rate_here) const { return wall_s * probe_rate / rate_here; }
+};
+EarlierResults earlier_results(const std::string& study_file, const study::StudySpec& spec) {
+  EarlierResults out;
+  out.folder = fs::path(study_file).parent_path() / "results";
+  std::ifstream js(out.folder / "study.json");
+  if (!js) return out;
   try {
     const nlohmann::json j = nlohmann::json::parse(js);
-    if (j.value("name", "") != spec.name || j.value("profile", "") != spec.profile) return runs;
-    probe_rate = j.value("probe_rate_ps_per_s", 0.0);
+    if (j.value("name", "") != spec.name || j.value("profile", "") != spec.profile) return out;
+    out.probe_rate = j.value("probe_rate_ps_per_s", 0.0);
   } catch (const std::exception&) {
-    return runs; // not a study's record: the estimate goes without it
+    return out; // not a study's record: the estimate goes without it
   }
-  std::ifstream csv(where / "figures.csv");
+  std::ifstream csv(out.folder / "figures.csv");
   std::map<std::string, double> wall, rate;
   std::string line;
   std::getline(csv, line); // run,variant,replicate,figure,value
   while (std::getline(csv, line)) {
-    std::vector<std::string> col;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) col.push_back(c);
+    const std::vector<std::string> col = csv_fields(line);
     if (col.size() != 5) continue;
     try {
       if (col[3] == "wall_time_s") wall[col[0]] = std::stod(col[4]);
@@ -256,8 +258,8 @@ std::map<std::string, EarlierRun> earlier_runs(const std::string& study_file, co
     }
   }
   for (const auto& [id, w] : wall)
-    if (rate.contains(id) && w > 0 && rate[id] > 0) runs[id] = {w * rate[id], w};
-  return runs;
+    if (rate.contains(id) && w > 0 && rate[id] > 0) out.runs[id] = {w * rate[id], w};
+  return out;
 }
 
 /// A scenario checked as it is (no --set): the runs of the studies beside it that ran the same
@@ -279,14 +281,12 @@ void report_earlier_runs_of(const std::string& file, double feed_count, double r
     } catch (const std::exception&) {
       continue; // a broken study is its own check's business
     }
-    fs::path results;
-    double probe = 0;
-    const auto earlier = earlier_runs(p.string(), spec, results, probe);
+    const EarlierResults earlier = earlier_results(p.string(), spec);
     double ps = 0, wall = 0;
     std::size_t n = 0;
     for (const auto& r : study::plan_runs(spec)) {
-      const auto e = earlier.find(r.id);
-      if (!r.set.empty() || e == earlier.end() || !fs::equivalent(r.scenario_file, file, ec)) continue;
+      const auto e = earlier.runs.find(r.id);
+      if (!r.set.empty() || e == earlier.runs.end() || !fs::equivalent(r.scenario_file, file, ec)) continue;
       ps += e->second.particle_steps;
       wall += e->second.wall_s;
       ++n;
@@ -296,10 +296,10 @@ void report_earlier_runs_of(const std::string& file, double feed_count, double r
     wall /= static_cast<double>(n);
     fmt::print("  earlier runs of this file as it is: {} in study '{}' ({}), {:.3g} particle-steps a run ({:.2f} times the "
                "count from the feed), {:.3g} s at this machine's probe rate{}\n",
-               n, spec.name, fs::proximate(results).string(), ps, ps / feed_count, ps / rate,
-               probe > 0 ? fmt::format("; their core time scaled by the probe rates ({:.3g} there): {:.3g} s", probe,
-                                       wall * probe / rate)
-                         : std::string());
+               n, spec.name, fs::proximate(earlier.folder).string(), ps, ps / feed_count, ps / rate,
+               earlier.probe_rate > 0 ? fmt::format("; their core time scaled by the probe rates ({:.3g} there): {:.3g} s",
+                                                    earlier.probe_rate, earlier.seconds_here(wall, rate))
+                                      : std::string());
   }
 }
 
@@ -311,9 +311,7 @@ int check_study(const std::string& file, const std::string& profile) {
   // breakage adds fragments that the feed's count does not know: where the committed results
   // have the run, its particle-steps are the estimate (they depend on the study, not on the
   // machine); the probe bed's rate then turns them into this machine's time
-  fs::path results;
-  double earlier_probe = 0;
-  const std::map<std::string, EarlierRun> earlier = earlier_runs(file, spec, results, earlier_probe);
+  const EarlierResults earlier = earlier_results(file, spec);
   double total = 0, rate = 0, before = 0, earlier_wall = 0, earlier_ps = 0;
   std::size_t from_earlier = 0;
   for (const auto& r : runs) {
@@ -321,9 +319,9 @@ int check_study(const std::string& file, const std::string& profile) {
     sc.seed = r.seed;
     if (rate == 0) rate = measured_rate(sc);
     const double ps = report_scenario(sc, true);
-    const auto e = earlier.find(r.id);
+    const auto e = earlier.runs.find(r.id);
     before += ps;
-    if (e != earlier.end()) {
+    if (e != earlier.runs.end()) {
       total += e->second.particle_steps;
       earlier_ps += e->second.particle_steps;
       earlier_wall += e->second.wall_s;
@@ -335,7 +333,7 @@ int check_study(const std::string& file, const std::string& profile) {
       probe_setup(sc, {}, true);
       std::string cost = fmt::format("about {:.3g} particle-steps a run{}", ps,
                                      sc.breakage.enabled ? " before breakage adds fragments" : "");
-      if (e != earlier.end())
+      if (e != earlier.runs.end())
         cost += fmt::format(", {:.3g} in the earlier run ({:.2f} times)", e->second.particle_steps,
                             e->second.particle_steps / ps);
       fmt::print("  {}: {} ({}), t = {} s, {}; set up and checked\n", r.variant, r.scenario,
@@ -345,7 +343,7 @@ int check_study(const std::string& file, const std::string& profile) {
   if (from_earlier > 0) {
     fmt::print("  earlier run ({}): {} of the {} runs, {:.3g} particle-steps against {:.3g} counted from the feed; "
                "they took {:.2g} core-hours where they ran, at {:.3g} particle-steps/s per core\n",
-               fs::proximate(results).string(), from_earlier, runs.size(), total, before, earlier_wall / 3600,
+               fs::proximate(earlier.folder).string(), from_earlier, runs.size(), total, before, earlier_wall / 3600,
                earlier_ps / earlier_wall);
   }
   fmt::print("  expected cost: about {:.3g} particle-steps, {:.2g} core-hours at {:.3g} particle-steps/s per core (measured "
@@ -357,11 +355,11 @@ int check_study(const std::string& file, const std::string& profile) {
   // a crushing charge costs more per particle-step than the probe bed (list builds, walls,
   // breakage), and runs side by side share the memory: the earlier run's own core time, scaled
   // by how fast the probe bed ran there and runs here, carries all of that
-  if (from_earlier > 0 && earlier_probe > 0) {
-    const double hours = (earlier_wall * earlier_probe / rate + (total - earlier_ps) / rate) / 3600;
+  if (from_earlier > 0 && earlier.probe_rate > 0) {
+    const double hours = (earlier.seconds_here(earlier_wall, rate) + (total - earlier_ps) / rate) / 3600;
     fmt::print("  from the earlier run's core time: about {:.2g} core-hours, {:.2g} h on {} cores (the probe bed ran at "
                "{:.3g} particle-steps/s there, {:.3g} here)\n",
-               hours, hours / spec.cores, spec.cores, earlier_probe, rate);
+               hours, hours / spec.cores, spec.cores, earlier.probe_rate, rate);
   }
   return 0;
 }

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -14,6 +13,7 @@
 #include "commands.hpp"
 #include "rubble/analysis/size_distribution.hpp"
 #include "rubble/core/error.hpp"
+#include "rubble/io/csv.hpp"
 #include "rubble/io/atomic_file.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/xyz_reader.hpp"
@@ -138,12 +138,7 @@ int psd_of_product(const std::string& file, double anchor) {
   std::string line;
   std::getline(in, line);
   // columns by name, so the file may come from another tool with other columns too
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) head.push_back(c);
-  }
+  const std::vector<std::string> head = csv_fields(line);
   auto col = [&](const char* name) {
     for (std::size_t k = 0; k < head.size(); ++k)
       if (head[k] == name) return k;
@@ -155,10 +150,7 @@ int psd_of_product(const std::string& file, double anchor) {
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) f.push_back(c);
+    const std::vector<std::string> f = csv_fields(line);
     if (f.size() < head.size()) throw InputError(fmt::format("{}:{}: {} columns, expected {}", file, lineno, f.size(), head.size()));
     auto number = [&](const std::string& text, const char* what) {
       double v = 0;

@@ -22,6 +22,7 @@
 #include <nlopt.hpp>
 
 #include "rubble/core/error.hpp"
+#include "rubble/io/csv.hpp"
 #include "rubble/io/atomic_file.hpp"
 #include "rubble/io/scenario.hpp"
 #include "rubble/io/yaml_node.hpp"
@@ -72,12 +73,7 @@ std::pair<std::vector<double>, std::vector<double>> read_curve(const std::string
   if (!in) throw InputError(fmt::format("{}: cannot read the curve file", file));
   std::string line;
   if (!std::getline(in, line)) throw InputError(fmt::format("{}: the curve file is empty", file));
-  std::vector<std::string> head;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) head.push_back(c);
-  }
+  const std::vector<std::string> head = csv_fields(line);
   const auto ix = std::find(head.begin(), head.end(), xname), iy = std::find(head.begin(), head.end(), yname);
   if (ix == head.end() || iy == head.end())
     throw InputError(fmt::format("{}: the curve file has no column '{}' or '{}' (its header: {})", file, xname, yname, line));
@@ -87,10 +83,7 @@ std::pair<std::vector<double>, std::vector<double>> read_curve(const std::string
   while (std::getline(in, line)) {
     ++row;
     if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) f.push_back(c);
+    const std::vector<std::string> f = csv_fields(line);
     if (f.size() <= std::max(cx, cy)) throw InputError(fmt::format("{}:{}: too few columns", file, row));
     char* e1 = nullptr;
     char* e2 = nullptr;
