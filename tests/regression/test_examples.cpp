@@ -145,11 +145,14 @@ TEST_P(Example, RunsAsShipped) {
     EXPECT_TRUE(is_png(out + "/mass.png")) << out + "/mass.png";
   }
   if (name == "hopper-discharge") {
-    // the hopper empties through its slot onto the product plane at z = -0.1 m: a good part
-    // of the 4 kg has passed by 1.2 s (measured 55 %), nothing left the domain, and what is
-    // still in the system is above the plane (less the last step's motion, as above)
+    // the hopper empties through its slot onto the product plane at z = -0.1 m: part of the
+    // 4 kg has passed by 1.2 s, nothing left the domain, and what is still in the system is
+    // above the plane (less the last step's motion, as above). The 60 mm slot is 3.75-7.5
+    // particle diameters wide, where arches form and break: the share that passes is chaotic.
+    // Measured 24-54 % over seeds 1-5 and over changes that only reorder the force sums (the
+    // skin, partial list builds); a blocked slot or a broken sink gives 0. Hence 10 %.
     const auto& mb = s["mass_balance_kg"];
-    EXPECT_GT(mb["through_sinks"].get<double>(), 0.25 * fed);
+    EXPECT_GT(mb["through_sinks"].get<double>(), 0.10 * fed);
     EXPECT_EQ(mb["left_domain"].get<double>(), 0.0);
     for (std::size_t i = 0; i < v.points; ++i) EXPECT_GT(v.xyz[3 * i + 2], -0.1 - 1e-3) << "particle " << i;
   }

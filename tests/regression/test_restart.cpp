@@ -144,7 +144,7 @@ TEST(Restart, CorruptTruncatedAndForeignFilesAreRefused) {
       {"header only", bytes.substr(0, 10), ": not a rubble checkpoint"},
       {"empty", "", ": not a rubble checkpoint"},
       {"bad magic", magic, ": not a rubble checkpoint"},
-      {"other format", format, ": checkpoint format 9 is not supported by this rubble (format 5)"},
+      {"other format", format, ": checkpoint format 9 is not supported by this rubble (format 6)"},
   };
   // the run folder holds a good checkpoint; a refused restart must leave it alone
   const std::string out = dir.file("src");

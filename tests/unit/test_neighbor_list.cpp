@@ -4,6 +4,7 @@
 // the cell-stencil overflow.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 #include <utility>
@@ -343,6 +344,181 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
   // cross slots agree with the rebuilt list's
   EXPECT_EQ(nl.stats().cross_slots, full.stats().cross_slots);
   EXPECT_TRUE(std::equal(nl.gather_begin(), nl.gather_begin() + n + 1, full.gather_begin()));
+}
+
+/// A unit vector along v.
+Vec3 unit(Vec3 v) { return (1.0 / norm(v)) * v; }
+
+/// Every listed pair and wall entry with its history, by ids (the pair as stored: owner first).
+std::map<std::pair<ParticleId, ParticleId>, std::pair<Vec3, Vec3>> pairs_by_id(NeighborList& nl, const ParticleStore& ps) {
+  std::map<std::pair<ParticleId, ParticleId>, std::pair<Vec3, Vec3>> m;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k)
+      m[{ps.id()[i], ps.id()[nl.partner()[k]]}] = {nl.shear()[k], nl.rolling() ? nl.rolling()[k] : Vec3{}};
+  return m;
+}
+std::map<std::pair<ParticleId, Index>, Vec3> walls_by_id(const NeighborList& nl, const ParticleStore& ps) {
+  std::map<std::pair<ParticleId, Index>, Vec3> m;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k) m[{ps.id()[i], nl.wall_element()[k]}] = nl.wall_shear()[k];
+  return m;
+}
+
+// Issue 11: a partial build renews the particles that moved furthest (their reference
+// positions, pairs and wall candidates) and keeps every other entry. After four of them,
+// mixed with two updates (removals and newcomers), the lists must be exactly those of a
+// build at the reference positions (pairs, owners, order, wall rows, cross slots), and every
+// pair or wall entry listed before and after a partial build must keep its history, bit for
+// bit; one listed anew starts from zero. A missed pair, a pair found twice or under the other
+// owner, or a history moved to the wrong entry fails the comparison.
+TEST(NeighborRefresh, EqualsABuildAtTheRenewedReferencePositions) {
+  double side = 0;
+  const double r_min = 0.2e-3, r_max = 5e-3, skin = 0.1e-3;
+  ParticleStore ps = random_cloud(2500, r_min, r_max, 23, 1.2, side);
+  const std::vector<WallElement> walls = cube_walls(side);
+  NeighborList nl(NeighborConfig{skin, 256, /*rolling_history=*/true});
+  nl.build(ps, walls, {});
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k) {
+      nl.shear()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 0.0);
+      nl.rolling()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 1.0);
+    }
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
+      nl.wall_shear()[k] = wall_hist(ps.id()[i], nl.wall_element()[k] + 1);
+  }
+  const CounterRng rng(7);
+  std::uint64_t ctr = 0;
+  ParticleId next_id = 200000;
+  std::size_t renewed = 0, kept_pairs = 0, new_pairs = 0, kept_walls = 0;
+  for (int batch = 0; batch < 6; ++batch) {
+    if (batch == 2 || batch == 4) { // an update between partial builds: 5 % go, 200 come
+      std::vector<Index> kept;
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (rng.uniform(ctr++) < 0.05) ps.mark_removed(static_cast<Index>(i));
+        else kept.push_back(static_cast<Index>(i));
+      }
+      ps.compact();
+      for (int q = 0; q < 200; ++q) {
+        double u[4];
+        rng.uniform4(ctr++, u);
+        ParticleInit p;
+        p.id = next_id++;
+        p.radius = 0.5 * r_min * std::pow(6 * r_max / r_min, u[3]); // 0.1 .. 15 mm: beyond the levels' largest
+        p.density = 2500;
+        p.position = {side * u[0], side * u[1], side * u[2]};
+        ps.add(p);
+      }
+      nl.update(ps, walls, {}, kept);
+      continue;
+    }
+    // most particles creep (up to 0.2 skin from their reference), one in ten moves 0.3-0.5 skin
+    std::vector<Index> moved;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      double u[4];
+      rng.uniform4(ctr++, u);
+      const Vec3 dir = unit(Vec3{2 * u[0] - 1, 2 * u[1] - 1, 2 * u[2] - 1 + 1e-3});
+      const bool fast = u[3] < 0.1;
+      const double dist = fast ? (0.3 + 2 * u[3]) * skin : 0.2 * skin * u[3];
+      ps.x()[i] = nl.reference_positions()[i] + dist * dir;
+      if (fast) moved.push_back(static_cast<Index>(i));
+    }
+    const auto pairs_before = pairs_by_id(nl, ps);
+    const auto walls_before = walls_by_id(nl, ps);
+    nl.refresh_moved(ps, walls, {}, moved);
+    renewed += moved.size();
+    for (const Index i : moved) ASSERT_EQ(nl.reference_positions()[i], ps.x()[i]);
+    for (const auto& [key, h] : pairs_by_id(nl, ps)) {
+      const auto it = pairs_before.find(key);
+      if (it == pairs_before.end()) {
+        ASSERT_EQ(h.first, Vec3{}) << "new pair " << key.first << "-" << key.second;
+        ++new_pairs;
+      } else {
+        ASSERT_EQ(h, it->second) << "pair " << key.first << "-" << key.second;
+        ++kept_pairs;
+      }
+    }
+    for (const auto& [key, h] : walls_by_id(nl, ps)) {
+      const auto it = walls_before.find(key);
+      ASSERT_EQ(h, it == walls_before.end() ? Vec3{} : it->second);
+      kept_walls += it != walls_before.end() && !(h == Vec3{});
+    }
+  }
+  EXPECT_EQ(nl.stats().builds, 1u);
+  EXPECT_EQ(nl.stats().updates, 2u);
+  EXPECT_EQ(nl.stats().refreshes, 4u);
+  EXPECT_EQ(nl.refreshed_since_build(), renewed);
+  EXPECT_GT(renewed, 900u);     // 4 x 10 % of ~2,500
+  EXPECT_GT(new_pairs, 20u);    // the renewed found partners they did not have (measured 41)
+  EXPECT_GT(kept_pairs, 10000u);
+  EXPECT_GT(kept_walls, 20u);
+  std::printf("[measured] %zu renewed, %zu pairs kept, %zu new, %zu wall histories kept\n", renewed, kept_pairs, new_pairs,
+              kept_walls);
+
+  ParticleStore ref = ps;
+  std::copy(nl.reference_positions(), nl.reference_positions() + ps.size(), ref.x());
+  NeighborList full(NeighborConfig{skin, 256, true});
+  full.build(ref, walls, WallIndex{}, {}, nl.level_base());
+  const std::size_t n = ps.size();
+  ASSERT_EQ(full.num_particles(), n);
+  ASSERT_EQ(full.num_pairs(), nl.num_pairs());
+  EXPECT_TRUE(std::equal(nl.begin(), nl.begin() + n + 1, full.begin()));
+  EXPECT_TRUE(std::equal(nl.partner(), nl.partner() + nl.num_pairs(), full.partner()));
+  // the wall rows: a renewed particle's at its reference position, the others' from the last
+  // search that saw them, within r + skin at the same (fixed) walls: the same rows
+  ASSERT_EQ(full.num_wall_pairs(), nl.num_wall_pairs());
+  EXPECT_TRUE(std::equal(nl.wall_begin(), nl.wall_begin() + n + 1, full.wall_begin()));
+  EXPECT_TRUE(std::equal(nl.wall_element(), nl.wall_element() + nl.num_wall_pairs(), full.wall_element()));
+  EXPECT_EQ(nl.stats().cross_slots, full.stats().cross_slots);
+  EXPECT_TRUE(std::equal(nl.gather_begin(), nl.gather_begin() + n + 1, full.gather_begin()));
+}
+
+// A wall rebuild of some parts alone keeps the other parts' entries (and histories) as they
+// were and gives the flagged parts' entries, with their histories, exactly as a rebuild of every
+// part does; each row stays in element order, so contacts are evaluated in the same order.
+TEST(NeighborRefresh, WallRebuildOfSomePartsMatchesOneOfAll) {
+  double side = 0;
+  const double skin = 0.1e-3;
+  ParticleStore ps = random_cloud(2500, 0.2e-3, 5e-3, 29, 1.2, side);
+  std::vector<WallElement> walls = cube_walls(side);
+  for (std::size_t e = 0; e < walls.size(); ++e) walls[e].part = static_cast<PartIndex>(e % 3); // parts 0, 1, 2
+  NeighborList nl(NeighborConfig{skin, 256, true});
+  nl.build(ps, walls, {});
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
+      nl.wall_shear()[k] = wall_hist(ps.id()[i], nl.wall_element()[k] + 1);
+  // the particles move by up to 0.4 skin, and the walls of part 1 move 0.6 skin inward, so
+  // that part 1's rows change
+  const CounterRng rng(3);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    double u[4];
+    rng.uniform4(i, u);
+    ps.x()[i] += 0.4 * skin * unit(Vec3{2 * u[0] - 1, 2 * u[1] - 1, 2 * u[2] - 1 + 1e-3});
+  }
+  for (WallElement& w : walls)
+    if (w.part == 1) w.point += (0.6 * skin) * w.normal * -1.0;
+  NeighborList some = nl, all = nl;
+  some.rebuild_walls(ps, walls, WallIndex{}, std::vector<char>{0, 1, 0});
+  all.rebuild_walls(ps, walls, WallIndex{});
+  std::size_t moved_rows = 0, kept = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    std::vector<std::pair<Index, Vec3>> want;
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
+      if (walls[nl.wall_element()[k]].part != 1) want.emplace_back(nl.wall_element()[k], nl.wall_shear()[k]);
+    for (Index k = all.wall_begin()[i]; k < all.wall_begin()[i + 1]; ++k)
+      if (walls[all.wall_element()[k]].part == 1) want.emplace_back(all.wall_element()[k], all.wall_shear()[k]);
+    std::sort(want.begin(), want.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<std::pair<Index, Vec3>> got;
+    for (Index k = some.wall_begin()[i]; k < some.wall_begin()[i + 1]; ++k) got.emplace_back(some.wall_element()[k], some.wall_shear()[k]);
+    ASSERT_EQ(got, want) << "particle " << i;
+    kept += got.size();
+    bool changed = false;
+    for (Index k = all.wall_begin()[i]; k < all.wall_begin()[i + 1]; ++k) changed |= walls[all.wall_element()[k]].part == 1;
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k) changed |= walls[nl.wall_element()[k]].part == 1;
+    moved_rows += changed;
+  }
+  EXPECT_GT(moved_rows, 50u); // rows with part-1 entries before or after
+  EXPECT_GT(kept, 200u);
+  EXPECT_EQ(some.stats().wall_builds, 1u);
 }
 
 // A particle that is new at a rebuild (kNone in new_to_old) starts with zero history.

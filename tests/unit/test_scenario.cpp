@@ -241,7 +241,7 @@ TEST(ScenarioErrors, UnknownKeysInEverySection) {
       {"domain", "domain", "domain: {min: [0, 0, 0], max: [1, 1, 1], mid: 3}", "mid",
        "domain.mid: unknown key 'mid' (allowed here: min, max)"},
       {"contact", "contact", "contact: {model: hertz_mindlin, roling: cdt}", "roling",
-       "contact.roling: unknown key 'roling' (allowed here: model, rolling, skin, limit_damping, list_updates, exact_sums)"},
+       "contact.roling: unknown key 'roling' (allowed here: model, rolling, skin, limit_damping, list_updates, partial_builds, exact_sums)"},
       {"box", "geometry", "geometry: [{type: box, material: cast_steel, min: [0, 0, 0], max: [1, 1, 1], point: [0, 0, 0]}]",
        "point", "geometry[0].point: unknown key 'point' (allowed here: name, type, material, min, max, open)"},
       {"plane", "geometry", "geometry: [{type: plane, material: cast_steel, point: [0, 0, 0], normal: [0, 0, 1], min: 0}]",

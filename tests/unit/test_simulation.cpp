@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "rubble/io/binary_io.hpp"
+
 #include "rubble/core/random.hpp"
 #include "rubble/sim/simulation.hpp"
 #include "test_support.hpp"
@@ -232,32 +234,39 @@ TEST(HistoryAtRunTime, SurvivesRemovalAndAddition) {
   EXPECT_LT(moved, 0.01 * slip_if_reset);
 }
 
+/// Counts the touching pairs and floor contacts (element 4 of add_box: z = 0) of the last
+/// step, and those of them the lists do not hold.
+void count_unlisted(const Simulation& s, std::size_t& touching, std::size_t& missing) {
+  const auto& ps = s.particles();
+  const auto& nl = s.neighbors();
+  const std::size_t n = ps.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double cut = ps.radius()[i] + ps.radius()[j];
+      if (norm2(ps.x()[i] - ps.x()[j]) >= cut * cut) continue;
+      ++touching;
+      bool listed = false;
+      for (Index k = nl.begin()[i]; k < nl.begin()[i + 1] && !listed; ++k) listed = nl.partner()[k] == j;
+      for (Index k = nl.begin()[j]; k < nl.begin()[j + 1] && !listed; ++k) listed = nl.partner()[k] == i;
+      missing += !listed;
+    }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ps.x()[i].z >= ps.radius()[i]) continue;
+    bool listed = false;
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1] && !listed; ++k) listed = nl.wall_element()[k] == 4;
+    missing += !listed;
+  }
+}
+
 /// Removes two particles and adds three above the pile every 7th step, and checks before
 /// each change that every touching pair and every wall contact is in the lists.
 class ComeAndGo : public StepHook {
 public:
   explicit ComeAndGo(double side) : side_(side) {}
   void after_step(Simulation& s) override {
+    count_unlisted(s, touching, missing);
     const auto& ps = s.particles();
-    const auto& nl = s.neighbors();
     const std::size_t n = ps.size();
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const double cut = ps.radius()[i] + ps.radius()[j];
-        if (norm2(ps.x()[i] - ps.x()[j]) >= cut * cut) continue;
-        ++touching;
-        bool listed = false;
-        for (Index k = nl.begin()[i]; k < nl.begin()[i + 1] && !listed; ++k) listed = nl.partner()[k] == j;
-        for (Index k = nl.begin()[j]; k < nl.begin()[j + 1] && !listed; ++k) listed = nl.partner()[k] == i;
-        missing += !listed;
-      }
-    // the box floor (element 4 of add_box: z = 0)
-    for (std::size_t i = 0; i < n; ++i) {
-      if (ps.x()[i].z >= ps.radius()[i]) continue;
-      bool listed = false;
-      for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1] && !listed; ++k) listed = nl.wall_element()[k] == 4;
-      missing += !listed;
-    }
     if (++step_ % 7 != 0) return;
     // by rank of id, so that both runs remove the same particles whatever their order
     std::vector<std::pair<ParticleId, Index>> by_id(n);
@@ -346,6 +355,118 @@ TEST(ListUpdates, ParticlesThatComeAndGoKeepTheRunOfFullRebuilds) {
   EXPECT_LT(dx, 1e-9 * 0.6e-3);
   EXPECT_LT(dv, 1e-9 * vmax);
   EXPECT_LT(dw, 1e-9 * wmax);
+}
+
+/// Checks after every step that every touching pair and floor contact is listed.
+class ListedCheck : public StepHook {
+public:
+  void after_step(Simulation& s) override { count_unlisted(s, touching, missing); }
+  std::size_t touching = 0, missing = 0;
+};
+
+/// A bed struck by projectiles: 144 spheres of 1 mm resting on the floor of a box, 2.6 mm
+/// apart, and six more rolling in at 2 m/s along x, at heights that make them hit the bed's
+/// spheres off centre; skin 0.1 mm (a particle at 2 m/s crosses half of it in 6 steps). A few
+/// fast particles among many at rest: the case partial builds are for.
+MaterialTable struck_bed_materials() { return test::one_material("rock", 5e7, 0.3, 2500.0, 0.3, 0.5, 0.1); }
+SimConfig struck_bed_config(bool partial) {
+  SimConfig cfg;
+  cfg.dt = 4e-6;
+  cfg.skin = 0.1e-3;
+  cfg.chunk_size = 64;
+  cfg.rolling = RollingModel::Epsd;
+  cfg.partial_builds = partial;
+  return cfg;
+}
+void add_struck_bed(Simulation& s) {
+  const double r = 1e-3, gap = 2.6e-3;
+  s.add_box({0, 0, 0}, {0.05, 12 * gap, 0.02}, "rock", {"top"});
+  for (int iy = 0; iy < 12; ++iy)
+    for (int ix = 0; ix < 12; ++ix) {
+      ParticleInit p;
+      p.radius = r;
+      p.position = {0.012 + ix * gap, (iy + 0.5) * gap, r};
+      s.add_particle(p, "rock");
+    }
+  for (int q = 0; q < 6; ++q) {
+    ParticleInit p;
+    p.radius = r;
+    p.position = {0.002 + 0.001 * q, (2 * q + 0.5) * gap + 0.4 * r, r};
+    p.velocity = {2.0, 0, 0};
+    s.add_particle(p, "rock");
+  }
+}
+StateById struck_bed(bool partial, std::size_t steps, std::size_t* builds, std::size_t* partial_done, ListedCheck* check) {
+  Simulation s(struck_bed_materials(), struck_bed_config(partial));
+  add_struck_bed(s);
+  if (check) s.set_step_hook(check);
+  s.setup();
+  s.run(steps);
+  *builds = s.neighbors().stats().builds;
+  *partial_done = s.neighbors().stats().refreshes;
+  return state_by_id(s);
+}
+
+// Issue 11: with partial builds, a displacement check that finds a few particles beyond half
+// the skin renews those beyond a quarter of it and keeps the others' lists. Every touching
+// pair and floor contact must be listed at every step (exact), and the run must equal, up to
+// the order of its sums, the run that makes every build a full one. Both lists are exact, so
+// the two differ by rounding, amplified by the collisions (measured below); a contact missed
+// for a step, or a history lost or misplaced, differs by order 1e-1. Tolerance 1e-9 relative,
+// as in the tests above.
+TEST(ListUpdates, PartialBuildsKeepTheRunOfFullBuilds) {
+  test::ScopedThreads threads(1);
+  std::size_t b_part = 0, b_full = 0, partial = 0, partial_full = 0;
+  ListedCheck check;
+  const StateById a = struck_bed(true, 5000, &b_part, &partial, &check);
+  const StateById b = struck_bed(false, 5000, &b_full, &partial_full, nullptr);
+  std::printf("[measured] partial builds: %zu builds + %zu partial; full: %zu builds; %zu touching pair-steps\n", b_part,
+              partial, b_full, check.touching);
+  EXPECT_EQ(check.missing, 0u);
+  EXPECT_GT(check.touching, 5000u); // the struck spheres' collisions and every sphere on the floor
+  EXPECT_EQ(partial_full, 0u);
+  EXPECT_GE(partial, 50u);
+  EXPECT_LT(2 * b_part, b_full); // the full builds at most half as many
+  ASSERT_EQ(a.size(), b.size());
+  const auto [dx, dv, dw, vmax, wmax] = differences(a, b);
+  std::printf("[measured] max |dx| = %.2e m, |dv|/vmax = %.2e, |dw|/wmax = %.2e\n", dx, dv / vmax, dw / wmax);
+  ASSERT_GT(vmax, 0.1); // still moving (measured 0.24 m/s)
+  EXPECT_LT(dx, 1e-9 * 1e-3);
+  EXPECT_LT(dv, 1e-9 * vmax);
+  EXPECT_LT(dw, 1e-9 * wmax);
+}
+
+// A checkpoint between partial builds holds how many particles were renewed since the last
+// full build, which decides whether the next displacement check renews or builds: a restored
+// run has the same count and continues with the same bits.
+TEST(ListUpdates, PartialBuildStateSurvivesARestart) {
+  test::ScopedThreads threads(1);
+  Simulation a(struck_bed_materials(), struck_bed_config(true));
+  add_struck_bed(a);
+  a.setup();
+  a.run(1500);
+  while (a.neighbors().refreshed_since_build() == 0) a.step(); // stop between partial builds
+  const std::size_t renewed = a.neighbors().refreshed_since_build(), refreshes = a.neighbors().stats().refreshes;
+  BinaryWriter w;
+  a.save_state(w);
+  a.run(3000);
+  Simulation b(struck_bed_materials(), struck_bed_config(true));
+  add_struck_bed(b);
+  BinaryReader r(w.bytes().data(), w.bytes().size(), "checkpoint");
+  b.load_state(r);
+  EXPECT_TRUE(r.at_end());
+  EXPECT_EQ(b.neighbors().refreshed_since_build(), renewed);
+  EXPECT_EQ(b.neighbors().stats().refreshes, refreshes);
+  b.run(3000);
+  std::printf("[measured] at the checkpoint: %zu particles renewed since the build, %zu partial builds; after: %zu\n",
+              renewed, refreshes, a.neighbors().stats().refreshes);
+  EXPECT_GT(a.neighbors().stats().refreshes, refreshes + 20); // partial builds after the restart too
+  EXPECT_EQ(b.neighbors().stats().refreshes, a.neighbors().stats().refreshes);
+  EXPECT_EQ(b.neighbors().stats().builds, a.neighbors().stats().builds);
+  const auto [dx, dv, dw, vmax, wmax] = differences(state_by_id(a), state_by_id(b));
+  EXPECT_EQ(dx, 0.0);
+  EXPECT_EQ(dv, 0.0);
+  EXPECT_EQ(dw, 0.0);
 }
 
 // Diagnostics against closed forms: two spheres overlapping by delta at rest.

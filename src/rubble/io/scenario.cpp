@@ -584,13 +584,14 @@ void read_time(const YNode& time, Scenario& s) {
 }
 
 void read_contact(const YNode& c, Scenario& s) {
-  c.allow_keys({"model", "rolling", "skin", "limit_damping", "list_updates", "exact_sums"});
+  c.allow_keys({"model", "rolling", "skin", "limit_damping", "list_updates", "partial_builds", "exact_sums"});
   if (auto m = c.get("model"); m && m->str() != "hertz_mindlin")
     m->fail(fmt::format("unknown contact model '{}' (hertz_mindlin)", m->str()));
   std::string why;
   if (auto r = c.get("rolling"); r && !parse_rolling_model(r->str(), s.rolling, &why)) r->fail(why);
   if (auto l = c.get("limit_damping")) s.limit_damping = l->boolean();
   if (auto u = c.get("list_updates")) s.list_updates = u->boolean();
+  if (auto u = c.get("partial_builds")) s.partial_builds = u->boolean();
   if (auto e = c.get("exact_sums")) s.exact_sums = e->boolean();
   s.skin = c.quantity("skin", Dimension::Length, 0.0);
   if (s.skin < 0) c.at("skin").fail(fmt::format("skin must be >= 0, got {} m", s.skin));

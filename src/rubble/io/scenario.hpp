@@ -160,6 +160,7 @@ struct Scenario {
   bool limit_damping = false; // contact.limit_damping: the normal force never attractive (PairParams)
   double skin = 0;
   bool list_updates = true; // contact.list_updates: false rebuilds every list when particles come or go
+  bool partial_builds = true; // contact.partial_builds: false makes every displacement build a full one
   bool exact_sums = false;  // contact.exact_sums: order-independent sums (SimConfig::exact_sums)
   std::vector<GeometrySpec> geometry;
   std::vector<InitialParticlesSpec> particles;

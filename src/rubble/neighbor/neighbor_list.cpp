@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
@@ -77,7 +78,7 @@ void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> w
   for (auto& v : block_partners_) release(v);
   for (auto& v : block_walls_) release(v);
   if (stats_.updates == updates_at_build_) {
-    release(level_of_, cell_start_, cell_items_, inserted_);
+    release(level_of_, cell_start_, cell_items_, inserted_, aux_start_, aux_items_);
     grid_kept_ = false;
   }
   updates_at_build_ = stats_.updates;
@@ -90,6 +91,7 @@ void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> w
   build_cross_slots();
 
   x0_.assign(ps.x(), ps.x() + ps.size());
+  refreshed_ = 0;
   ++stats_.builds;
   stats_.pairs = partner_.size();
   stats_.wall_pairs = welem_.size();
@@ -363,15 +365,16 @@ void NeighborList::gather_wall_blocks(std::size_t n, std::span<const WallElement
 }
 
 void NeighborList::find_walls(Vec3 x, double r, double extra, std::span<const WallElement> walls,
-                              const WallIndex& index, std::vector<Index>& scratch, std::vector<Index>& out) const {
+                              const WallIndex& index, std::vector<Index>& scratch, std::vector<Index>& out,
+                              const std::vector<char>* parts) const {
   if (walls.empty()) return;
   const double skin = cfg_.skin + extra;
   scratch.clear();
   if (index.num_elements() == walls.size()) {
-    index.candidates(x, r + skin, scratch);
-  } else { // no index (tests that hand in bare walls): every element
-    scratch.resize(walls.size());
-    for (std::size_t w = 0; w < walls.size(); ++w) scratch[w] = static_cast<Index>(w);
+    index.candidates(x, r + skin, scratch, parts);
+  } else { // no index (tests that hand in bare walls): every element (of the parts asked for)
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (!parts || (*parts)[walls[w].part]) scratch.push_back(static_cast<Index>(w));
   }
   for (const Index w : scratch) {
     Vec3 c;
@@ -421,6 +424,76 @@ void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallEl
   carry_wall_history(n);
   for (auto& v : block_walls_) release(v);
   release(old_wbegin_, old_welem_, old_wid_, old_wshear_, old_wroll_);
+  ++stats_.wall_builds;
+  stats_.wall_pairs = welem_.size();
+}
+
+void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                                 const std::vector<char>& parts) {
+  new_wall_version();
+  const std::size_t n = ps.size();
+  if (num_particles() != n) throw std::logic_error("rebuild_walls: particles changed since the last build");
+  const bool epsd = cfg_.rolling_history;
+  const Vec3* x = ps.x();
+  const double* r = ps.radius();
+  // the flagged parts' candidates of each particle, in fixed blocks, as a full wall rebuild
+  const std::size_t nblocks = (n + kBlock - 1) / kBlock;
+  block_walls_.resize(nblocks);
+  std::vector<Index> count(n + 1, 0);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    auto& wout = block_walls_[blk];
+    wout.clear();
+    std::vector<Index> scratch;
+    for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
+      const std::size_t first = wout.size();
+      if (i < owned_) find_walls(x[i], r[i], norm(x[i] - x0_[i]), walls, index, scratch, wout, &parts);
+      count[i + 1] = static_cast<Index>(wout.size() - first);
+    }
+  }
+  // each row: the other parts' entries as they were, merged by element with the new ones; a new
+  // entry takes the history of the entry of its element, if the row had one
+  std::vector<Index> nwb(n + 1, 0), nwe;
+  std::vector<WallElementId> nwid;
+  std::vector<Vec3> nws, nwr;
+  nwe.reserve(welem_.size());
+  nwid.reserve(welem_.size());
+  nws.reserve(welem_.size());
+  if (epsd) nwr.reserve(welem_.size());
+  auto push = [&](Index e, Index from) {
+    nwe.push_back(e);
+    nwid.push_back(walls[e].id);
+    nws.push_back(from != kNone ? wshear_[from] : Vec3{});
+    if (epsd) nwr.push_back(from != kNone && !wroll_.empty() ? wroll_[from] : Vec3{});
+  };
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    const std::vector<Index>& cand = block_walls_[blk];
+    std::size_t c = 0;
+    for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
+      const Index k0 = wbegin_[i], k1 = wbegin_[i + 1];
+      const std::size_t c1 = c + count[i + 1];
+      auto push_new = [&](Index e) {
+        Index from = kNone;
+        for (Index k = k0; k < k1 && from == kNone; ++k)
+          if (welem_[k] == e) from = k;
+        push(e, from);
+      };
+      for (Index k = k0; k < k1; ++k) {
+        const Index e = welem_[k];
+        if (parts[walls[e].part]) continue;
+        for (; c < c1 && cand[c] < e; ++c) push_new(cand[c]);
+        push(e, k);
+      }
+      for (; c < c1; ++c) push_new(cand[c]);
+      nwb[i + 1] = static_cast<Index>(nwe.size());
+    }
+  }
+  wbegin_.swap(nwb);
+  welem_.swap(nwe);
+  wid_.swap(nwid);
+  wshear_.swap(nws);
+  wroll_.swap(nwr);
+  for (auto& v : block_walls_) release(v);
   ++stats_.wall_builds;
   stats_.wall_pairs = welem_.size();
 }
@@ -531,12 +604,40 @@ void NeighborList::build_cross_slots() {
 
 Index NeighborList::level_of_radius(double r) const { return level_for(r, grid_.rmin, grid_.nlev); }
 
+void NeighborList::index_inserted(const ParticleStore& ps) {
+  // the inserted particles (new since the build, or renewed) in buckets of the grid's levels
+  // and cells at their reference positions: the grid's own buckets cannot grow, and a search
+  // of every inserted particle by every searched one grew as their square
+  const Grid& g = grid_;
+  const double* r = ps.radius();
+  aux_count_.fill(0);
+  aux_rmax_.fill(0.0);
+  aux_start_.assign(g.nbuckets + 1, 0);
+  std::vector<std::uint32_t> bucket(inserted_.size());
+  for (std::size_t q = 0; q < inserted_.size(); ++q) {
+    const Index i = inserted_[q];
+    const Index L = level_of_[i];
+    const Level& l = g.lev[L];
+    const Vec3 p = x0_[i];
+    const std::uint64_t b = l.offset + cell_hash(cell_of(p.x, g.lo.x, l.cell), cell_of(p.y, g.lo.y, l.cell),
+                                                 cell_of(p.z, g.lo.z, l.cell), l.mask);
+    bucket[q] = static_cast<std::uint32_t>(b);
+    aux_start_[b + 1]++;
+    aux_count_[L]++;
+    aux_rmax_[L] = std::max(aux_rmax_[L], r[i]);
+  }
+  for (std::size_t b = 0; b < g.nbuckets; ++b) aux_start_[b + 1] += aux_start_[b];
+  aux_items_.resize(inserted_.size());
+  std::vector<Index> fill(aux_start_.begin(), aux_start_.end() - 1);
+  for (std::size_t q = 0; q < inserted_.size(); ++q) aux_items_[fill[bucket[q]]++] = inserted_[q]; // index order in a bucket
+}
+
 void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
-                                      std::vector<std::uint64_t>& buckets) const {
+                                      std::vector<std::uint64_t>& buckets, std::size_t first_searched,
+                                      const std::vector<char>* searched) const {
   // Owners as in a build: the particle on the finer level, on one level the lower index (or
-  // id). Every other particle has a lower index than i, so it owns the pair when its level is
-  // not coarser than i's (on one level with owner_by_id: when its id is lower). The test is
-  // the build's: |x0_i - x0_j| < r_i + r_j + skin, which is symmetric to the bit.
+  // id). The test is the build's: |x0_i - x0_j| < r_i + r_j + skin, which is symmetric to the
+  // bit. Which partners are found does not depend on the buckets visited, only on that test.
   const Vec3* x0 = x0_.data();
   const double* r = ps.radius();
   const double skin = cfg_.skin;
@@ -548,17 +649,25 @@ void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vec
   auto consider = [&](Index j) {
     const double cut = ri + r[j] + skin;
     if (!(norm2(x0[j] - xi) < cut * cut)) return;
-    const bool j_owns = level_of_[j] < Li || (level_of_[j] == Li && (!by_id || id[j] < id[i]));
+    const bool j_owns = level_of_[j] < Li || (level_of_[j] == Li && (by_id ? id[j] < id[i] : j < i));
     if (j_owns) out.emplace_back(j, i);
     else out.emplace_back(i, j);
+  };
+  // an inserted particle searched in this call with a higher index finds i itself
+  auto consider_inserted = [&](Index j) {
+    if (j == i || (j > i && (j >= first_searched || (searched && (*searched)[j])))) return;
+    consider(j);
   };
   const Grid& g = grid_;
   for (int L = 0; L < g.nlev; ++L) {
     const Level& l = g.lev[L];
-    if (l.count == 0) continue;
-    // i may be far larger than this level's cells (a big fragment, fine debris): scan the
-    // cells within reach, or the level's particles one by one where they are fewer
-    const double reach = ri + l.rmax + skin;
+    const std::size_t nmain = l.count, naux = aux_count_[L];
+    if (nmain == 0 && naux == 0) continue;
+    // the cells within reach of i (the inserted particles' radii may exceed the level's
+    // largest at the build); a grid whose particles on this level are fewer than those cells
+    // is scanned particle by particle (i may be far larger than the level's cells: a big
+    // fragment among fine debris)
+    const double reach = ri + std::max(l.rmax, aux_rmax_[L]) + skin;
     std::int64_t lo[3], hi[3];
     const double v[3] = {xi.x, xi.y, xi.z}, o[3] = {g.lo.x, g.lo.y, g.lo.z};
     double cells = 1;
@@ -567,26 +676,36 @@ void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vec
       hi[a] = cell_of(v[a] + reach, o[a], l.cell);
       cells *= static_cast<double>(hi[a] - lo[a] + 1);
     }
+    const bool all_main = cells >= static_cast<double>(nmain), all_aux = cells >= static_cast<double>(naux);
     const std::size_t b0 = l.offset, b1 = l.offset + l.mask + 1;
-    if (cells >= static_cast<double>(l.count)) {
-      for (Index s = cell_start_[b0]; s < cell_start_[b1]; ++s)
-        if (cell_items_[s] != kNone) consider(cell_items_[s]);
-      continue;
+    if (!all_main || !all_aux) {
+      buckets.clear();
+      for (std::int64_t cz = lo[2]; cz <= hi[2]; ++cz)
+        for (std::int64_t cy = lo[1]; cy <= hi[1]; ++cy)
+          for (std::int64_t cx = lo[0]; cx <= hi[0]; ++cx) buckets.push_back(b0 + cell_hash(cx, cy, cz, l.mask));
+      std::sort(buckets.begin(), buckets.end()); // hashed cells may collide: each bucket once
+      buckets.erase(std::unique(buckets.begin(), buckets.end()), buckets.end());
     }
-    buckets.clear();
-    for (std::int64_t cz = lo[2]; cz <= hi[2]; ++cz)
-      for (std::int64_t cy = lo[1]; cy <= hi[1]; ++cy)
-        for (std::int64_t cx = lo[0]; cx <= hi[0]; ++cx) buckets.push_back(b0 + cell_hash(cx, cy, cz, l.mask));
-    std::sort(buckets.begin(), buckets.end()); // hashed cells may collide: each bucket once
-    buckets.erase(std::unique(buckets.begin(), buckets.end()), buckets.end());
-    for (const std::uint64_t b : buckets)
-      for (Index s = cell_start_[b]; s < cell_start_[b + 1]; ++s)
-        if (cell_items_[s] != kNone) consider(cell_items_[s]);
-  }
-  // the particles inserted since the build (in index order, all below i)
-  for (const Index j : inserted_) {
-    if (j >= i) break;
-    consider(j);
+    // the grid's particles at their reference positions (kNone: gone, or renewed since)
+    if (nmain > 0) {
+      if (all_main) {
+        for (Index s = cell_start_[b0]; s < cell_start_[b1]; ++s)
+          if (cell_items_[s] != kNone) consider(cell_items_[s]);
+      } else {
+        for (const std::uint64_t b : buckets)
+          for (Index s = cell_start_[b]; s < cell_start_[b + 1]; ++s)
+            if (cell_items_[s] != kNone) consider(cell_items_[s]);
+      }
+    }
+    // the particles inserted or renewed since the build (index_inserted)
+    if (naux > 0) {
+      if (all_aux) {
+        for (Index s = aux_start_[b0]; s < aux_start_[b1]; ++s) consider_inserted(aux_items_[s]);
+      } else {
+        for (const std::uint64_t b : buckets)
+          for (Index s = aux_start_[b]; s < aux_start_[b + 1]; ++s) consider_inserted(aux_items_[s]);
+      }
+    }
   }
 }
 
@@ -609,9 +728,10 @@ void NeighborList::insert_new(const ParticleStore& ps, std::span<const WallEleme
     x0_.push_back(ps.x()[i]);
     level_of_.push_back(level_of_radius(ps.radius()[i]));
   }
+  for (std::size_t i = nk; i < n; ++i) inserted_.push_back(static_cast<Index>(i));
+  index_inserted(ps);
   for (std::size_t i = nk; i < n; ++i) {
-    new_particle_pairs(ps, static_cast<Index>(i), added, buckets);
-    inserted_.push_back(static_cast<Index>(i));
+    new_particle_pairs(ps, static_cast<Index>(i), added, buckets, nk);
     const std::size_t before = wnew.size();
     find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, wscratch, wnew);
     wcount[i - nk] = static_cast<Index>(wnew.size() - before);
@@ -711,6 +831,140 @@ void NeighborList::update(const ParticleStore& ps, std::span<const WallElement> 
   if (n > nk) insert_new(ps, walls, index, nk);
   build_cross_slots();
   ++stats_.updates;
+  stats_.pairs = partner_.size();
+  stats_.wall_pairs = welem_.size();
+  stats_.cross_slots = cross_f_.size();
+}
+
+void NeighborList::refresh_moved(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                                 std::span<const Index> moved) {
+  const std::size_t n = ps.size();
+  if (num_particles() != n || ps.removed_count() > 0 || owned_ < n)
+    throw std::logic_error("NeighborList::refresh_moved: the lists do not match the particles (or MPI ghosts)");
+  for (std::size_t k = 0; k < moved.size(); ++k)
+    if (moved[k] >= n || (k > 0 && moved[k] <= moved[k - 1]))
+      throw std::logic_error("NeighborList::refresh_moved: the moved particles must be ascending indices");
+  new_wall_version();
+  const bool epsd = cfg_.rolling_history;
+  if (!grid_kept_) { // the build let the grid go: every particle's grid at its reference position
+    grid_ = make_levels(ps, x0_.data(), n, cfg_.skin, level_of_, level_base());
+    sort_into_buckets(ps, x0_.data(), n, grid_, level_of_, cell_start_, cell_items_);
+    inserted_.clear();
+    grid_kept_ = true;
+  }
+  std::vector<char> is_moved(n, 0);
+  for (const Index i : moved) is_moved[i] = 1;
+  // 1. each moved particle out of its grid cell (unless inserted or renewed since the grid was
+  //    made: then it is in inserted_), to its reference position now, and into inserted_
+  for (const Index i : moved) {
+    const Level& l = grid_.lev[level_of_[i]];
+    const Vec3 p = x0_[i];
+    const std::uint64_t b = l.offset + cell_hash(cell_of(p.x, grid_.lo.x, l.cell), cell_of(p.y, grid_.lo.y, l.cell),
+                                                 cell_of(p.z, grid_.lo.z, l.cell), l.mask);
+    for (Index s = cell_start_[b]; s < cell_start_[b + 1]; ++s)
+      if (cell_items_[s] == i) {
+        cell_items_[s] = kNone;
+        break;
+      }
+    x0_[i] = ps.x()[i];
+  }
+  {
+    std::vector<Index> merged;
+    merged.reserve(inserted_.size() + moved.size());
+    std::set_union(inserted_.begin(), inserted_.end(), moved.begin(), moved.end(), std::back_inserter(merged));
+    inserted_.swap(merged);
+  }
+  index_inserted(ps);
+  // 2. their pairs, as (owner, partner), and their wall candidates
+  std::vector<std::pair<Index, Index>> added;
+  std::vector<std::uint64_t> buckets;
+  for (const Index i : moved) new_particle_pairs(ps, i, added, buckets, n, &is_moved);
+  std::sort(added.begin(), added.end());
+  // 3. the pair lists: every pair without a moved particle as it was, the moved particles'
+  //    pairs merged in by partner (lists stay sorted); a pair that stays listed keeps its
+  //    history (its owner is the same: levels, indices and ids did not change)
+  std::vector<Index> nb(n + 1, 0);
+  for (std::size_t o = 0; o < n; ++o) {
+    if (is_moved[o]) continue;
+    Index c = 0;
+    for (Index q = begin_[o]; q < begin_[o + 1]; ++q) c += is_moved[partner_[q]] ? 0 : 1;
+    nb[o + 1] = c;
+  }
+  for (const auto& pr : added) nb[pr.first + 1]++;
+  for (std::size_t o = 0; o < n; ++o) nb[o + 1] += nb[o];
+  std::vector<Index> np(nb[n]);
+  std::vector<Vec3> ns(nb[n], Vec3{}), nr(epsd ? nb[n] : 0, Vec3{});
+  std::size_t a = 0; // next entry of `added`
+  for (std::size_t o = 0; o < n; ++o) {
+    Index w = nb[o];
+    Index q = begin_[o];
+    const Index q1 = begin_[o + 1];
+    auto take_old = [&](Index from) {
+      np[w] = partner_[from];
+      ns[w] = shear_[from];
+      if (epsd) nr[w] = roll_[from];
+      ++w;
+    };
+    for (; a < added.size() && added[a].first == o; ++a) {
+      const Index p = added[a].second;
+      if (!is_moved[o])
+        for (; q < q1 && partner_[q] < p; ++q)
+          if (!is_moved[partner_[q]]) take_old(q);
+      const Index old = find_sorted(partner_.data() + begin_[o], partner_.data() + q1, p);
+      if (old != kNone) take_old(begin_[o] + old);
+      else {
+        np[w] = p;
+        ++w; // a new pair: no history
+      }
+    }
+    if (!is_moved[o])
+      for (; q < q1; ++q)
+        if (!is_moved[partner_[q]]) take_old(q);
+    if (w != nb[o + 1]) throw std::logic_error("NeighborList::refresh_moved: list counts disagree");
+  }
+  begin_.swap(nb);
+  partner_.swap(np);
+  shear_.swap(ns);
+  roll_.swap(nr);
+  // 4. the wall lists: the moved particles' candidates anew (within r + skin of where they are
+  //    now, as a build's), the history kept per element; the others' rows as they were
+  std::vector<Index> wscratch, wcand;
+  std::vector<Index> nwb(n + 1, 0), nwe;
+  std::vector<WallElementId> nwid;
+  std::vector<Vec3> nws, nwr;
+  nwe.reserve(welem_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Index k0 = wbegin_[i], k1 = wbegin_[i + 1];
+    if (!is_moved[i]) {
+      for (Index k = k0; k < k1; ++k) {
+        nwe.push_back(welem_[k]);
+        nwid.push_back(wid_[k]);
+        nws.push_back(wshear_[k]);
+        if (epsd) nwr.push_back(wroll_[k]);
+      }
+    } else {
+      wcand.clear();
+      find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, wscratch, wcand);
+      for (const Index e : wcand) {
+        Index old = kNone;
+        for (Index k = k0; k < k1 && old == kNone; ++k)
+          if (welem_[k] == e) old = k;
+        nwe.push_back(e);
+        nwid.push_back(walls[e].id);
+        nws.push_back(old != kNone ? wshear_[old] : Vec3{});
+        if (epsd) nwr.push_back(old != kNone ? wroll_[old] : Vec3{});
+      }
+    }
+    nwb[i + 1] = static_cast<Index>(nwe.size());
+  }
+  wbegin_.swap(nwb);
+  welem_.swap(nwe);
+  wid_.swap(nwid);
+  wshear_.swap(nws);
+  wroll_.swap(nwr);
+  build_cross_slots();
+  ++stats_.refreshes;
+  refreshed_ += moved.size();
   stats_.pairs = partner_.size();
   stats_.wall_pairs = welem_.size();
   stats_.cross_slots = cross_f_.size();
@@ -819,7 +1073,7 @@ std::size_t NeighborList::bytes() const {
                   vb(wshear_) + vb(wroll_) + vb(old_begin_) + vb(old_partner_) + vb(old_shear_) +
                   vb(old_roll_) + vb(old_wbegin_) + vb(old_welem_) + vb(old_wid_) + vb(old_wshear_) +
                   vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_slot_) +
-                  vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_) + vb(inserted_);
+                  vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_) + vb(inserted_) + vb(aux_start_) + vb(aux_items_);
   for (const auto& v : block_partners_) b += vb(v);
   for (const auto& v : block_walls_) b += vb(v);
   return b;

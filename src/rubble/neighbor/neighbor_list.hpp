@@ -64,6 +64,9 @@ struct NeighborStats {
   std::size_t builds = 0;
   std::size_t wall_builds = 0; ///< wall-only rebuilds
   std::size_t updates = 0;     ///< updates for particles that came or went, without a search of all
+  /// partial builds: the displacement check's builds that renewed only the particles that had
+  /// moved furthest (refresh_moved)
+  std::size_t refreshes = 0;
 };
 
 /// The levels of radii of the last full build: level L holds r in [rmin 2^L, rmin 2^{L+1}),
@@ -105,6 +108,12 @@ public:
     build(ps, walls, WallIndex{}, new_to_old);
   }
   void rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index);
+  /// The same for the elements of the parts flagged in `parts` alone (those that moved half
+  /// the skin since their last search): every other entry, with its history, stays. Rows stay
+  /// in element order, so a touching contact is listed, and evaluated, where a rebuild of
+  /// every part would put it: the forces are the same to the bit.
+  void rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                     const std::vector<char>& parts);
   /// Brings the lists up to date after particles were removed or appended, without searching
   /// every particle (breakage, feeders, sinks; issue 11). `kept[k]` is the list index at the
   /// last build or update of the store's particle k, ascending; the particles from kept.size()
@@ -116,10 +125,28 @@ public:
   /// which is what a restore rebuilds. New particles start without history (as in a build).
   void update(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
               std::span<const Index> kept);
-  /// The wall-rebuild and update counters (a restart; restore() sets the build counter).
-  void set_counters(std::size_t wall_builds, std::size_t updates) {
+  /// Partial build (issue 11): the particles `moved` (ascending indices; those that moved
+  /// furthest from their reference positions) get their reference position now and their pairs
+  /// and wall candidates searched anew, against the grid of the last build (reference
+  /// positions) and the particles inserted or renewed since; every other list entry and every
+  /// history of a pair that stays listed are kept. The Verlet rule holds particle by particle
+  /// (a pair is listed when |x0_i - x0_j| < r_i + r_j + skin, and nothing moves more than half
+  /// the skin from its own reference), so the result is again the list a build at the
+  /// reference positions gives, which is what a restore rebuilds. When a crusher's hammers
+  /// strike a few particles, a build of every particle's lists is ordered every few steps
+  /// though nearly all of them have hardly moved. No MPI ghosts.
+  void refresh_moved(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                     std::span<const Index> moved);
+  /// Particles renewed by refresh_moved since the last full build (checkpointed: whether the
+  /// next check refreshes or builds depends on it).
+  [[nodiscard]] std::size_t refreshed_since_build() const { return refreshed_; }
+  /// The wall-rebuild, update and partial-build counters (a restart; restore() sets the build
+  /// counter).
+  void set_counters(std::size_t wall_builds, std::size_t updates, std::size_t refreshes = 0, std::size_t refreshed = 0) {
     stats_.wall_builds = wall_builds;
     stats_.updates = updates;
+    stats_.refreshes = refreshes;
+    refreshed_ = refreshed;
     updates_at_build_ = updates;
   }
   /// The levels of the last full build.
@@ -228,10 +255,16 @@ private:
                    bool strict);
   /// The level of radius r on the grid's levels.
   [[nodiscard]] Index level_of_radius(double r) const;
-  /// Appends to `out` the (owner, partner) pairs of new particle i with the grid's particles
-  /// and with the particles inserted before it.
+  /// Appends to `out` the (owner, partner) pairs of particle i (new, or renewed by
+  /// refresh_moved) with the grid's particles and with the inserted ones, except those searched
+  /// in the same call with a higher index, which find i themselves: the particles from
+  /// `first_searched` on, and those `searched` marks (when given).
   void new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
-                          std::vector<std::uint64_t>& buckets) const;
+                          std::vector<std::uint64_t>& buckets, std::size_t first_searched,
+                          const std::vector<char>* searched = nullptr) const;
+  /// The inserted particles (inserted_) in buckets of the grid's levels at their reference
+  /// positions (aux_*), for new_particle_pairs.
+  void index_inserted(const ParticleStore& ps);
   /// update()'s second half: the store's particles from nk on are new; their pairs and wall
   /// candidates go into the lists (the grid rebuilt first if the last build let it go).
   void insert_new(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
@@ -242,9 +275,10 @@ private:
   /// from a multi-level hashed grid, searched in fixed blocks of particles.
   void find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                   LevelBase base = {});
-  /// Appends the wall candidates of particle i (reach r + skin + extra) to out.
+  /// Appends the wall candidates of particle i (reach r + skin + extra) to out, in element
+  /// order; `parts` (when given): of the parts flagged alone.
   void find_walls(Vec3 x, double r, double extra, std::span<const WallElement> walls, const WallIndex& index,
-                  std::vector<Index>& scratch, std::vector<Index>& out) const;
+                  std::vector<Index>& scratch, std::vector<Index>& out, const std::vector<char>* parts = nullptr) const;
   void carry_wall_history(std::size_t n);
   /// begin_ and wbegin_ from per-particle counts to offsets, and partner_ from the per-block
   /// partners at those offsets.
@@ -278,8 +312,14 @@ private:
   // kNone for a particle that went), and the particles inserted since, with their levels
   Grid grid_;
   std::vector<Index> level_of_, cell_start_, cell_items_, inserted_;
+  // inserted_ in the grid's buckets (index_inserted): items by bucket, per level their count
+  // and largest radius
+  std::vector<Index> aux_start_, aux_items_;
+  std::array<std::size_t, Grid::kMaxLevels> aux_count_{};
+  std::array<double, Grid::kMaxLevels> aux_rmax_{};
   bool grid_kept_ = false;          ///< the grid arrays hold the last build's grid
   std::size_t updates_at_build_ = 0; ///< stats_.updates at the last build
+  std::size_t refreshed_ = 0;        ///< particles renewed by refresh_moved since the last build
 };
 
 } // namespace rubble

@@ -30,6 +30,7 @@ void WallIndex::build(std::span<const WallElement> rest, std::size_t nparts, dou
   cell_ = cell;
   n_elems_ = rest.size();
   planes_.clear();
+  plane_part_.clear();
   grids_.assign(nparts, PartGrid{});
   pose_.assign(nparts, RigidState{});
   world_centre_.assign(nparts, Vec3{});
@@ -40,6 +41,7 @@ void WallIndex::build(std::span<const WallElement> rest, std::size_t nparts, dou
     const WallElement& w = rest[e];
     if (w.kind == WallKind::Plane) {
       planes_.push_back(static_cast<Index>(e));
+      plane_part_.push_back(w.part);
       continue;
     }
     if (w.part >= nparts) throw std::invalid_argument("WallIndex: element part out of range");
@@ -115,12 +117,14 @@ void WallIndex::build(std::span<const WallElement> rest, std::size_t nparts, dou
   }
 }
 
-void WallIndex::candidates(Vec3 x, double reach, std::vector<Index>& out) const {
+void WallIndex::candidates(Vec3 x, double reach, std::vector<Index>& out, const std::vector<char>* parts) const {
   const std::size_t first = out.size();
-  out.insert(out.end(), planes_.begin(), planes_.end());
+  auto wanted = [&](std::size_t p) { return !parts || (p < parts->size() && (*parts)[p]); };
+  for (std::size_t k = 0; k < planes_.size(); ++k)
+    if (wanted(plane_part_[k])) out.push_back(planes_[k]);
   for (std::size_t p = 0; p < grids_.size(); ++p) {
     const PartGrid& g = grids_[p];
-    if (g.radius < 0) continue;
+    if (g.radius < 0 || !wanted(p)) continue;
     const RigidState& s = pose_[p];
     // far parts go before the point is mapped into their rest frame: the same sphere test in
     // the world frame, with a margin far above its round-off, so that it drops only parts the

@@ -44,8 +44,9 @@ public:
 
   /// Appends to `out` every element that may lie within `reach` of x (planes: all of them).
   /// The caller tests the candidates with wall_distance(). The list may hold an element
-  /// twice; it is sorted and made unique before returning.
-  void candidates(Vec3 x, double reach, std::vector<Index>& out) const;
+  /// twice; it is sorted and made unique before returning. `parts` (when given, one flag per
+  /// part): only the elements of the parts flagged.
+  void candidates(Vec3 x, double reach, std::vector<Index>& out, const std::vector<char>* parts = nullptr) const;
 
 private:
   struct PartGrid {
@@ -66,6 +67,7 @@ private:
   double cell_ = 0;
   std::size_t n_elems_ = 0;
   std::vector<Index> planes_;
+  std::vector<PartIndex> plane_part_; ///< the part of each of planes_
   std::vector<PartGrid> grids_;
   std::vector<RigidState> pose_;
   std::vector<Vec3> world_centre_; ///< each part's bounding-sphere centre at its pose (a query's first cull)

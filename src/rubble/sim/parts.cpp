@@ -253,20 +253,36 @@ void Simulation::place_walls(bool all) const {
   walls_partial_ = true;
 }
 
+double Simulation::part_moved(const Part& p) {
+  if (!p.moving) return 0;
+  const Vec3 dc = (p.pose.rot * p.centre + p.pose.d) - (p.at_build.rot * p.centre + p.at_build.d);
+  // a point within `radius` of the centre moves by at most 2 sin(phi / 2) radius relative to
+  // it (phi: the angle between the two poses), and |R - R0|_F = 2 sqrt(2) sin(phi / 2)
+  return norm(dc) + frobenius(p.pose.rot, p.at_build.rot) * M_SQRT1_2 * p.radius;
+}
+
 double Simulation::part_displacement() const {
   double m = 0;
-  for (const Part& p : parts_) {
-    if (!p.moving) continue;
-    const Vec3 dc = (p.pose.rot * p.centre + p.pose.d) - (p.at_build.rot * p.centre + p.at_build.d);
-    // a point within `radius` of the centre moves by at most 2 sin(phi / 2) radius relative to
-    // it (phi: the angle between the two poses), and |R - R0|_F = 2 sqrt(2) sin(phi / 2)
-    m = std::max(m, norm(dc) + frobenius(p.pose.rot, p.at_build.rot) * M_SQRT1_2 * p.radius);
-  }
+  for (const Part& p : parts_) m = std::max(m, part_moved(p));
   return m;
 }
 
 void Simulation::mark_parts_built() {
   for (Part& p : parts_) p.at_build = p.pose;
+}
+
+void Simulation::rebuild_moved_part_walls() {
+  // Only the parts that moved since their last search: a crusher's grate, liners and housing
+  // keep their entries while the rotor and hammers are searched again. One part moved half the
+  // skin (the caller's test); every part that moved a quarter of it goes too, so that parts
+  // moving together (a rotor and its hammers) stay together instead of each ordering searches
+  // of its own at its own time. Each part's own pose at its search is the criterion's
+  // reference (Part::at_build, checkpointed).
+  std::vector<char> moved(parts_.size(), 0);
+  for (std::size_t k = 0; k < parts_.size(); ++k) moved[k] = 4 * part_moved(parts_[k]) > nl_.config().skin ? 1 : 0;
+  nl_.rebuild_walls(ps_, walls_, wall_index_, moved);
+  for (std::size_t k = 0; k < parts_.size(); ++k)
+    if (moved[k]) parts_[k].at_build = parts_[k].pose;
 }
 
 void Simulation::finish_parts_step(bool advance) {

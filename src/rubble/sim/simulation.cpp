@@ -457,6 +457,37 @@ void Simulation::refresh_lists() {
   structure_changed_ = false;
 }
 
+bool Simulation::refresh_moved_lists() {
+  // Partial builds (issue 11): after a hammer's blow a few particles cross half the skin while
+  // nearly all the others have hardly moved. Those beyond a quarter of the skin are renewed
+  // (reference position, pairs, wall candidates), the rest keep their lists; every particle
+  // then has a quarter of the skin or more still to go. A full build instead when they are many
+  // (more than a quarter of the particles: renewing costs about what a build does) or when the
+  // particles renewed since the last build exceed half of all: the grid of the last build then
+  // holds few of the particles where they are, and a build also restores the spatial sort's
+  // order. The rule reads only
+  // what a checkpoint holds (positions, references, the count renewed), so a restart decides
+  // the same. Not with MPI ranks (their exchange goes with the builds), nor when particles or
+  // walls changed since the lists were last made.
+  if (!cfg_.partial_builds || dom_ || structure_changed_ || walls_changed_ || !to_last_build_.empty()) return false;
+  const std::size_t n = ps_.size();
+  if (n == 0 || nl_.num_particles() != n || ps_.removed_count() > 0) return false;
+  const Vec3* x = ps_.x();
+  const Vec3* x0 = nl_.reference_positions();
+  const double skin = nl_.config().skin;
+  const double quarter2 = 0.0625 * skin * skin;
+  std::vector<Index>& moved = moved_scratch_;
+  moved.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (norm2(x[i] - x0[i]) > quarter2) moved.push_back(static_cast<Index>(i));
+  const std::size_t renewed = nl_.refreshed_since_build() + moved.size();
+  if (moved.empty() || 4 * moved.size() > n || 2 * renewed > n) return false;
+  ensure_wall_index();
+  sync_walls();
+  nl_.refresh_moved(ps_, walls_, wall_index_, moved);
+  return true;
+}
+
 void Simulation::step(bool fuse_next) {
   if (!ready_) setup();
   // phase timing (benchmarks): `lap(slot)` adds the time since the last lap to slot
@@ -509,16 +540,16 @@ void Simulation::step(bool fuse_next) {
   //    first: all of them for a search, else only those the lists hold
   if (dom_) disp2 = reduce_max(disp2);
   const bool build = !have_ref || nl_.moved2_beyond_skin(disp2);
-  const bool wall_build = !build && any_moving_ && nl_.moved_beyond_skin(part_displacement());
+  const bool wall_build = any_moving_ && nl_.moved_beyond_skin(part_displacement());
   place_walls(build || wall_build || !cfg_.lazy_walls);
   lap(times_.parts);
-  if (build) rebuild_lists();
+  // a partial build (refresh_moved_lists) leaves the parts' reference poses as they were: the
+  // walls that moved half the skin are searched after it as after no build
+  const bool full_build = build && !refresh_moved_lists();
+  if (full_build) rebuild_lists();
   else {
     if (dom_) update_ghosts();
-    if (wall_build) {
-      nl_.rebuild_walls(ps_, walls_, wall_index_);
-      mark_parts_built();
-    }
+    if (wall_build) rebuild_moved_part_walls();
   }
   lap(times_.lists);
   // 4. contact forces
@@ -700,6 +731,15 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
   }
   ar(wall_builds);
   ar(updates);
+  // partial builds: their count, and the particles renewed since the last build, which decide
+  // whether the next displacement check builds or renews (refresh_moved_lists)
+  std::uint64_t refreshes = 0, refreshed = 0;
+  if constexpr (!reading) {
+    refreshes = nl_.stats().refreshes;
+    refreshed = nl_.refreshed_since_build();
+  }
+  ar(refreshes);
+  ar(refreshed);
   if constexpr (reading) {
     if (nlev > NeighborList::Grid::kMaxLevels || !(base.rmin >= 0)) ar.fail("implausible list levels");
     base.nlev = static_cast<std::uint32_t>(nlev);
@@ -741,7 +781,7 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
     rebuild_pair_table();
     if (dom_) { // each rank keeps its region's particles and builds its lists now
       restart_distributed(ph, wh);
-      nl_.set_counters(wall_builds, updates);
+      nl_.set_counters(wall_builds, updates, refreshes, 0); // MPI: no partial builds
       return;
     }
     // the lists are rebuilt at the positions of the original last build, so they, the cross
@@ -754,7 +794,7 @@ template <class Archive> void Simulation::serialize_state(Archive& ar) {
     ensure_wall_index();
     try {
       nl_.restore(ps_, walls_, wall_index_, builds, ph, wh, wall_counts, wall_elems, base);
-      nl_.set_counters(wall_builds, updates);
+      nl_.set_counters(wall_builds, updates, refreshes, refreshed);
     } catch (const std::runtime_error& e) {
       ar.fail(e.what());
     }

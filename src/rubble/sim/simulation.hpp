@@ -54,6 +54,9 @@ struct SimConfig {
   double max_rayleigh_fraction = kMaxRayleighFraction;
   int sort_every = 10;               ///< spatial sort every N-th list build; 0 = never
   bool list_updates = true;          ///< particles that come or go update the lists; false: a full build
+  /// the displacement check's build renews only the particles that moved more than a quarter
+  /// of the skin, while they are few (NeighborList::refresh_moved); false: every build is full
+  bool partial_builds = true;
   /// a step without a list search moves only the walls the lists hold (place_walls); false:
   /// every moving wall at every step (the same bits, slower: a check)
   bool lazy_walls = true;
@@ -319,6 +322,9 @@ private:
   void rebuild_lists();
   /// The lists after particles came or went: an update where it suffices, else a build.
   void refresh_lists();
+  /// The build the displacement check ordered as a partial one (NeighborList::refresh_moved),
+  /// when it may be: false when a full build is due.
+  bool refresh_moved_lists();
   void spatial_sort();
   /// The contact forces at the current positions (forces.cpp). `advance` false: evaluate only,
   /// the contacts' springs neither grow nor are written (the set-up's initial forces).
@@ -360,7 +366,11 @@ private:
     if (walls_partial_) place_walls(true);
   }
   double part_displacement() const;        ///< largest motion of a part since its wall build
+  static double part_moved(const Part& p); ///< bound on the motion of part p's surface since its wall build
   void mark_parts_built();
+  /// The wall lists of the parts that moved more than half the skin since their last search
+  /// searched again, every other part's entries kept; those parts' reference poses reset.
+  void rebuild_moved_part_walls();
   /// Part forces summed, hinge accelerations; with `advance` also the hinges' second half
   /// kick, drive work and wear (false at setup, which only evaluates).
   void finish_parts_step(bool advance);
@@ -406,6 +416,7 @@ private:
   std::vector<unsigned char> pair_defined_;
   std::size_t nmat_ = 0;
   std::vector<Index> to_last_build_; // current index -> index at the last list build
+  std::vector<Index> moved_scratch_; // refresh_moved_lists: the particles to renew
   bool structure_changed_ = true;
   bool walls_changed_ = true; ///< walls or the list's configuration changed: the next refresh builds
   bool ready_ = false;

@@ -49,7 +49,7 @@ void set_omp_threads(int n) {
 }
 
 constexpr char kMagic[8] = {'R', 'U', 'B', 'C', 'K', 'P', 'T', '1'};
-constexpr std::uint32_t kFormat = 5; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts; 4: the energy replacements took (timeseries, simulation); 5: the list's levels of radii (updates without a build)
+constexpr std::uint32_t kFormat = 6; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts; 4: the energy replacements took (timeseries, simulation); 5: the list's levels of radii (updates without a build); 6: partial builds (their count, the particles renewed since the build)
 
 std::string fmt_eta(double s) {
   const auto v = static_cast<long>(std::max(0.0, s) + 0.5);
@@ -115,6 +115,7 @@ void ScenarioRun::build() {
   cfg.force_dt = sc_.force_dt;
   cfg.skin = sc_.skin; // 0: set below from the machine's speeds (scenario_skin)
   cfg.list_updates = sc_.list_updates;
+  cfg.partial_builds = sc_.partial_builds;
   if (opt_.distributed) {
     // exact sums make the results independent of the rank count; the scenario (and so the
     // checkpoint's fingerprint) says so, as a one-process run with them would
@@ -417,6 +418,8 @@ std::vector<FingerprintPart> ScenarioRun::fingerprint_parts() const {
   part("contact.limit_damping");
   w.put(static_cast<std::uint8_t>(sc_.list_updates));
   part("contact.list_updates");
+  w.put(static_cast<std::uint8_t>(sc_.partial_builds));
+  part("contact.partial_builds");
   if (sc_.exact_sums) { // only when on, so that checkpoints written before the key stay valid
     w.put(static_cast<std::uint8_t>(1));
     part("contact.exact_sums");
@@ -955,7 +958,7 @@ void ScenarioRun::add_performance_summary(nlohmann::json& summary, double wall_s
   summary["threads"] = opt_.threads;
   summary["ranks"] = sim_->ranks(); // MPI ranks (1: one process)
   const NeighborStats& ls = sim_->neighbors().stats();
-  summary["lists"] = {{"builds", ls.builds}, {"updates", ls.updates}, {"wall_builds", ls.wall_builds}};
+  summary["lists"] = {{"builds", ls.builds}, {"updates", ls.updates}, {"partial_builds", ls.refreshes}, {"wall_builds", ls.wall_builds}};
   if (governor_.max_threads() > 1)
     summary["thread_governor"] = {{"decisions", governor_.decisions()}, {"rate_full_threads", governor_.rate_full()},
                                   {"rate_one_thread", governor_.rate_one()}, {"threads_at_end", governor_.threads()}};
