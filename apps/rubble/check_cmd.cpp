@@ -31,7 +31,7 @@ namespace rubble::app {
 namespace fs = std::filesystem;
 
 /// This machine's speed now, in particle-steps per second on one thread: a short calibration
-/// run (about half a second) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
+/// run (the fastest of five windows of about 0.1 s) of a probe bed of 16^3 spheres of 10 mm of the scenario's first material,
 /// with its contact and rolling model, pressed 1 um into each other on a cubic lattice in a box
 /// open at the top (six contacts each, as in a settled bed) and given random velocities of 1 cm/s. It
 /// measures what a fixed rate cannot: this CPU, and whatever else is running on it now. A
@@ -72,16 +72,23 @@ double measured_rate(const Scenario& sc) {
         sim.add_particle(q);
       }
   sim.run(20);
-  std::size_t steps = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  double wall = 0;
-  while (wall < 0.5 || steps < 100) {
-    sim.run(50);
-    steps += 50;
-    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // five windows of about 0.1 s, and the fastest of them: on a shared machine (a VM's
+  // neighbours) a single half-second window once read 5.2e6 where the same probe gave 8.4e6 a
+  // minute later; a process that keeps the core busy throughout still shows in every window
+  double best = 0;
+  for (int w = 0; w < 5; ++w) {
+    std::size_t steps = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    double wall = 0;
+    while (wall < 0.1 || steps < 20) {
+      sim.run(10);
+      steps += 10;
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    best = std::max(best, static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / wall);
   }
   set_threads(threads);
-  return static_cast<double>(sim.particles().size()) * static_cast<double>(steps) / wall;
+  return best;
 }
 
 namespace {

@@ -68,7 +68,7 @@ int run_study_file(const StudyCliOptions& o) {
   }
   so.quiet = o.quiet;
   so.report_only = o.report_only;
-  // this machine's speed as the study starts (half a second), for a later `rubble check`
+  // this machine's speed as the study starts (measured_rate), for a later `rubble check`
   if (!o.report_only) {
     const auto runs = study::plan_runs(spec);
     if (!runs.empty()) so.probe_rate = measured_rate(load_scenario(runs.front().scenario_file, runs.front().set));

@@ -182,6 +182,18 @@ Vec3 wall_hist(ParticleId a, WallElementId w) {
   return Vec3{static_cast<double>(a), 0.5 * static_cast<double>(w), -static_cast<double>(a * w)};
 }
 
+/// Every listed pair's springs and every wall entry's shear set to values of its ids.
+void set_histories_by_id(NeighborList& nl, const ParticleStore& ps) {
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k) {
+      nl.shear()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 0.0);
+      nl.rolling()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 1.0);
+    }
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
+      nl.wall_shear()[k] = wall_hist(ps.id()[i], nl.wall_element()[k] + 1);
+  }
+}
+
 // Exact test: a rebuild after a permutation of the store (and a compaction) must hand every
 // surviving pair and wall contact its own history, with the sign flipped where the pair's
 // owner changed. The history values are synthetic, keyed by ids, so the comparison is
@@ -262,17 +274,7 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
   const std::vector<WallElement> walls = cube_walls(side);
   NeighborList nl(NeighborConfig{skin, 256, /*rolling_history=*/true});
   nl.build(ps, walls, {});
-  auto set_history = [&] {
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k) {
-        nl.shear()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 0.0);
-        nl.rolling()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 1.0);
-      }
-      for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
-        nl.wall_shear()[k] = wall_hist(ps.id()[i], nl.wall_element()[k] + 1);
-    }
-  };
-  set_history();
+  set_histories_by_id(nl, ps);
   const CounterRng rng(5);
   std::uint64_t ctr = 0;
   ParticleId next_id = 100000;
@@ -378,14 +380,7 @@ TEST(NeighborRefresh, EqualsABuildAtTheRenewedReferencePositions) {
   const std::vector<WallElement> walls = cube_walls(side);
   NeighborList nl(NeighborConfig{skin, 256, /*rolling_history=*/true});
   nl.build(ps, walls, {});
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k) {
-      nl.shear()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 0.0);
-      nl.rolling()[k] = hist(ps.id()[i], ps.id()[nl.partner()[k]], 1.0);
-    }
-    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
-      nl.wall_shear()[k] = wall_hist(ps.id()[i], nl.wall_element()[k] + 1);
-  }
+  set_histories_by_id(nl, ps);
   const CounterRng rng(7);
   std::uint64_t ctr = 0;
   ParticleId next_id = 200000;

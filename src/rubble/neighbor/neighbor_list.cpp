@@ -433,7 +433,6 @@ void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallEl
   new_wall_version();
   const std::size_t n = ps.size();
   if (num_particles() != n) throw std::logic_error("rebuild_walls: particles changed since the last build");
-  const bool epsd = cfg_.rolling_history;
   const Vec3* x = ps.x();
   const double* r = ps.radius();
   // the flagged parts' candidates of each particle, in fixed blocks, as a full wall rebuild
@@ -453,49 +452,53 @@ void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallEl
   }
   // each row: the other parts' entries as they were, merged by element with the new ones; a new
   // entry takes the history of the entry of its element, if the row had one
-  std::vector<Index> nwb(n + 1, 0), nwe;
-  std::vector<WallElementId> nwid;
-  std::vector<Vec3> nws, nwr;
-  nwe.reserve(welem_.size());
-  nwid.reserve(welem_.size());
-  nws.reserve(welem_.size());
-  if (epsd) nwr.reserve(welem_.size());
-  auto push = [&](Index e, Index from) {
-    nwe.push_back(e);
-    nwid.push_back(walls[e].id);
-    nws.push_back(from != kNone ? wshear_[from] : Vec3{});
-    if (epsd) nwr.push_back(from != kNone && !wroll_.empty() ? wroll_[from] : Vec3{});
-  };
+  WallRows rows;
+  rows.begin.assign(n + 1, 0);
   for (std::size_t blk = 0; blk < nblocks; ++blk) {
     const std::vector<Index>& cand = block_walls_[blk];
     std::size_t c = 0;
     for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
       const Index k0 = wbegin_[i], k1 = wbegin_[i + 1];
       const std::size_t c1 = c + count[i + 1];
-      auto push_new = [&](Index e) {
-        Index from = kNone;
-        for (Index k = k0; k < k1 && from == kNone; ++k)
-          if (welem_[k] == e) from = k;
-        push(e, from);
-      };
       for (Index k = k0; k < k1; ++k) {
         const Index e = welem_[k];
         if (parts[walls[e].part]) continue;
-        for (; c < c1 && cand[c] < e; ++c) push_new(cand[c]);
-        push(e, k);
+        for (; c < c1 && cand[c] < e; ++c) add_wall_entry(rows, walls, cand[c], k0, k1);
+        keep_wall_entry(rows, k);
       }
-      for (; c < c1; ++c) push_new(cand[c]);
-      nwb[i + 1] = static_cast<Index>(nwe.size());
+      for (; c < c1; ++c) add_wall_entry(rows, walls, cand[c], k0, k1);
+      rows.begin[i + 1] = static_cast<Index>(rows.elem.size());
     }
   }
-  wbegin_.swap(nwb);
-  welem_.swap(nwe);
-  wid_.swap(nwid);
-  wshear_.swap(nws);
-  wroll_.swap(nwr);
+  adopt_wall_rows(rows);
   for (auto& v : block_walls_) release(v);
   ++stats_.wall_builds;
   stats_.wall_pairs = welem_.size();
+}
+
+void NeighborList::add_wall_entry(WallRows& rows, std::span<const WallElement> walls, Index e, Index k0, Index k1) const {
+  Index from = kNone;
+  for (Index k = k0; k < k1 && from == kNone; ++k)
+    if (welem_[k] == e) from = k;
+  rows.elem.push_back(e);
+  rows.id.push_back(walls[e].id);
+  rows.shear.push_back(from != kNone ? wshear_[from] : Vec3{});
+  if (cfg_.rolling_history) rows.roll.push_back(from != kNone && !wroll_.empty() ? wroll_[from] : Vec3{});
+}
+
+void NeighborList::keep_wall_entry(WallRows& rows, Index k) const {
+  rows.elem.push_back(welem_[k]);
+  rows.id.push_back(wid_[k]);
+  rows.shear.push_back(wshear_[k]);
+  if (cfg_.rolling_history) rows.roll.push_back(!wroll_.empty() ? wroll_[k] : Vec3{});
+}
+
+void NeighborList::adopt_wall_rows(WallRows& rows) {
+  wbegin_.swap(rows.begin);
+  welem_.swap(rows.elem);
+  wid_.swap(rows.id);
+  wshear_.swap(rows.shear);
+  wroll_.swap(rows.roll);
 }
 
 void NeighborList::carry_wall_history(std::size_t n) {
@@ -929,39 +932,20 @@ void NeighborList::refresh_moved(const ParticleStore& ps, std::span<const WallEl
   // 4. the wall lists: the moved particles' candidates anew (within r + skin of where they are
   //    now, as a build's), the history kept per element; the others' rows as they were
   std::vector<Index> wscratch, wcand;
-  std::vector<Index> nwb(n + 1, 0), nwe;
-  std::vector<WallElementId> nwid;
-  std::vector<Vec3> nws, nwr;
-  nwe.reserve(welem_.size());
+  WallRows rows;
+  rows.begin.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Index k0 = wbegin_[i], k1 = wbegin_[i + 1];
     if (!is_moved[i]) {
-      for (Index k = k0; k < k1; ++k) {
-        nwe.push_back(welem_[k]);
-        nwid.push_back(wid_[k]);
-        nws.push_back(wshear_[k]);
-        if (epsd) nwr.push_back(wroll_[k]);
-      }
+      for (Index k = k0; k < k1; ++k) keep_wall_entry(rows, k);
     } else {
       wcand.clear();
       find_walls(ps.x()[i], ps.radius()[i], 0.0, walls, index, wscratch, wcand);
-      for (const Index e : wcand) {
-        Index old = kNone;
-        for (Index k = k0; k < k1 && old == kNone; ++k)
-          if (welem_[k] == e) old = k;
-        nwe.push_back(e);
-        nwid.push_back(walls[e].id);
-        nws.push_back(old != kNone ? wshear_[old] : Vec3{});
-        if (epsd) nwr.push_back(old != kNone ? wroll_[old] : Vec3{});
-      }
+      for (const Index e : wcand) add_wall_entry(rows, walls, e, k0, k1);
     }
-    nwb[i + 1] = static_cast<Index>(nwe.size());
+    rows.begin[i + 1] = static_cast<Index>(rows.elem.size());
   }
-  wbegin_.swap(nwb);
-  welem_.swap(nwe);
-  wid_.swap(nwid);
-  wshear_.swap(nws);
-  wroll_.swap(nwr);
+  adopt_wall_rows(rows);
   build_cross_slots();
   ++stats_.refreshes;
   refreshed_ += moved.size();

@@ -280,6 +280,19 @@ private:
   void find_walls(Vec3 x, double r, double extra, std::span<const WallElement> walls, const WallIndex& index,
                   std::vector<Index>& scratch, std::vector<Index>& out, const std::vector<char>* parts = nullptr) const;
   void carry_wall_history(std::size_t n);
+  /// Wall rows written anew, entry by entry (a wall rebuild of some parts, a partial build).
+  struct WallRows {
+    std::vector<Index> begin, elem;
+    std::vector<WallElementId> id;
+    std::vector<Vec3> shear, roll;
+  };
+  /// Appends element e to the rows, with the history of the current entry of e among the
+  /// current entries [k0, k1) (one row), if there is one.
+  void add_wall_entry(WallRows& rows, std::span<const WallElement> walls, Index e, Index k0, Index k1) const;
+  /// Appends the current entry k, history and all.
+  void keep_wall_entry(WallRows& rows, Index k) const;
+  /// The rows in place of the current wall lists.
+  void adopt_wall_rows(WallRows& rows);
   /// begin_ and wbegin_ from per-particle counts to offsets, and partner_ from the per-block
   /// partners at those offsets.
   void gather_pair_blocks(std::size_t n);
