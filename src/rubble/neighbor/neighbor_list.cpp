@@ -389,6 +389,28 @@ void NeighborList::new_wall_version() {
   wall_version_ = next.fetch_add(1, std::memory_order_relaxed);
 }
 
+void NeighborList::wall_candidates_in_blocks(const ParticleStore& ps, std::span<const WallElement> walls,
+                                             const WallIndex& index, const std::vector<char>* parts,
+                                             std::vector<Index>& count) {
+  const std::size_t n = ps.size();
+  const Vec3* x = ps.x();
+  const double* r = ps.radius();
+  const std::size_t nblocks = (n + kBlock - 1) / kBlock;
+  block_walls_.resize(nblocks);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t blk = 0; blk < nblocks; ++blk) {
+    auto& wout = block_walls_[blk];
+    wout.clear();
+    std::vector<Index> scratch;
+    for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
+      const std::size_t first = wout.size();
+      // reach r + skin + the particle's displacement since its reference position
+      if (i < owned_) find_walls(x[i], r[i], norm(x[i] - x0_[i]), walls, index, scratch, wout, parts);
+      count[i + 1] = static_cast<Index>(wout.size() - first);
+    }
+  }
+}
+
 void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index) {
   new_wall_version();
   const std::size_t n = ps.size();
@@ -403,22 +425,8 @@ void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallEl
   for (std::size_t i = 0; i < n; ++i) {
     keep_wall_entries(i, epsd);
   }
-  const Vec3* x = ps.x();
-  const double* r = ps.radius();
-  const std::size_t nblocks = (n + kBlock - 1) / kBlock;
-  block_walls_.resize(nblocks);
   wbegin_.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t blk = 0; blk < nblocks; ++blk) {
-    auto& wout = block_walls_[blk];
-    wout.clear();
-    std::vector<Index> scratch;
-    for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
-      const std::size_t first = wout.size();
-      if (i < owned_) find_walls(x[i], r[i], norm(x[i] - x0_[i]), walls, index, scratch, wout);
-      wbegin_[i + 1] = static_cast<Index>(wout.size() - first);
-    }
-  }
+  wall_candidates_in_blocks(ps, walls, index, nullptr, wbegin_);
   for (std::size_t i = 0; i < n; ++i) wbegin_[i + 1] += wbegin_[i];
   gather_wall_blocks(n, walls);
   carry_wall_history(n);
@@ -433,23 +441,10 @@ void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallEl
   new_wall_version();
   const std::size_t n = ps.size();
   if (num_particles() != n) throw std::logic_error("rebuild_walls: particles changed since the last build");
-  const Vec3* x = ps.x();
-  const double* r = ps.radius();
   // the flagged parts' candidates of each particle, in fixed blocks, as a full wall rebuild
-  const std::size_t nblocks = (n + kBlock - 1) / kBlock;
-  block_walls_.resize(nblocks);
   std::vector<Index> count(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t blk = 0; blk < nblocks; ++blk) {
-    auto& wout = block_walls_[blk];
-    wout.clear();
-    std::vector<Index> scratch;
-    for (std::size_t i = blk * kBlock; i < std::min(n, (blk + 1) * kBlock); ++i) {
-      const std::size_t first = wout.size();
-      if (i < owned_) find_walls(x[i], r[i], norm(x[i] - x0_[i]), walls, index, scratch, wout, &parts);
-      count[i + 1] = static_cast<Index>(wout.size() - first);
-    }
-  }
+  wall_candidates_in_blocks(ps, walls, index, &parts, count);
+  const std::size_t nblocks = block_walls_.size();
   // each row: the other parts' entries as they were, merged by element with the new ones; a new
   // entry takes the history of the entry of its element, if the row had one
   WallRows rows;

@@ -280,6 +280,10 @@ private:
   void find_walls(Vec3 x, double r, double extra, std::span<const WallElement> walls, const WallIndex& index,
                   std::vector<Index>& scratch, std::vector<Index>& out, const std::vector<char>* parts = nullptr) const;
   void carry_wall_history(std::size_t n);
+  /// A wall rebuild's search: each particle's wall candidates (of the flagged parts, when given)
+  /// into block_walls_, in fixed blocks of particles, and their number at count[i + 1].
+  void wall_candidates_in_blocks(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
+                                 const std::vector<char>* parts, std::vector<Index>& count);
   /// Wall rows written anew, entry by entry (a wall rebuild of some parts, a partial build).
   struct WallRows {
     std::vector<Index> begin, elem;
