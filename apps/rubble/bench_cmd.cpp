@@ -126,6 +126,7 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
   sim.run(static_cast<std::size_t>(warmup));
   Comm::world().barrier(); // the ranks start the timed steps together
   const std::size_t builds0 = sim.neighbors().stats().builds, wall_builds0 = sim.neighbors().stats().wall_builds;
+  const std::size_t partial0 = sim.neighbors().stats().refreshes;
   std::function<void(std::size_t)> progress;
   const bool root = Comm::world().root(); // MPI: rank 0 reports
   auto say = [root](const std::string& s) {
@@ -145,12 +146,12 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
   const auto dg = sim.diagnostics();
   const auto& st = sim.neighbors().stats();
   say(fmt::format("# {}: {} particles, {}rolling {}, {} untimed steps, {} grid levels, {:.2f} list pairs, {:.3f} wall "
-                  "list pairs and {:.2f} contacts per particle, {} list builds and {} wall-list rebuilds in the timed "
-                  "steps\n",
+                  "list pairs and {:.2f} contacts per particle, {} list builds, {} partial builds and {} wall-list "
+                  "rebuilds in the timed steps\n",
                   o.file, sim.live_particles(), setting, o.rolling, warmup, st.levels,
                   static_cast<double>(st.pairs) / n_local, static_cast<double>(st.wall_pairs) / n_local,
                   2.0 * static_cast<double>(dg.contacts) / n + static_cast<double>(dg.wall_contacts) / n,
-                  st.builds - builds0, st.wall_builds - wall_builds0));
+                  st.builds - builds0, st.refreshes - partial0, st.wall_builds - wall_builds0));
   if (state && o.every <= 0) say(state(sim));
   if (sim.distributed()) {
     const auto& cs = sim.comm_stats();
