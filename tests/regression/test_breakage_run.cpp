@@ -213,5 +213,42 @@ output: {{every: 0.0005 s, vtk: false, plots: false}}
   }
 }
 
+// Partial list builds (issue 11) change which lists hold which apart pairs and when the
+// particles are sorted, never which pairs touch. With exact sums a run's bits depend on neither
+// (SimConfig::exact_sums), so the shipped hammer crusher, with breakage, feed and sinks, must
+// give the same bytes in every time-series column with partial builds on and off, the list
+// counts aside: a contact missed for one step, or a spring lost or moved to another pair,
+// changes them. 0.5 s: the first lumps reach the rotor at about 0.3 s and break.
+TEST(BreakageRun, PartialBuildsGiveTheBitsOfFullBuildsWithExactSums) {
+  TempDir dir;
+  const std::string crusher = kSource + "/studies/doroszuk-krol-2022/makrum-40-80.yaml";
+  auto args = [&](const std::string& out, const char* partial) {
+    return std::vector<std::string>{"run", crusher, "--out", dir.file(out), "--quiet", "--threads", "1",
+                                    "--set", "output.plots=false", "--set", "output.vtk=false",
+                                    "--set", "time.end=0.5 s", "--set", "contact.exact_sums=true",
+                                    "--set", std::string("contact.partial_builds=") + partial};
+  };
+  const Result on = run(dir, args("on", "true")), off = run(dir, args("off", "false"));
+  ASSERT_EQ(on.code, 0) << on.output;
+  ASSERT_EQ(off.code, 0) << off.output;
+  const nlohmann::json s_on = read_json(dir.file("on/summary.json")), s_off = read_json(dir.file("off/summary.json"));
+  const auto partial = s_on["lists"]["partial_builds"].get<long>();
+  const auto builds_on = s_on["lists"]["builds"].get<long>(), builds_off = s_off["lists"]["builds"].get<long>();
+  std::printf("[measured] partial builds on: %ld builds + %ld partial; off: %ld builds; %g breakage events\n", builds_on,
+              partial, builds_off, s_on["breakage"]["breakage_events"].get<double>());
+  EXPECT_GT(partial, 200);
+  EXPECT_LT(2 * builds_on, builds_off);
+  EXPECT_GT(s_on["breakage"]["breakage_events"].get<double>(), 0); // the rotor has broken rocks
+  const Csv a = read_csv(dir.file("on/timeseries.csv")), b = read_csv(dir.file("off/timeseries.csv"));
+  ASSERT_EQ(a.header, b.header);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  ASSERT_GE(a.rows.size(), 6u); // rows at 0, 0.1, ..., 0.5 s
+  const std::size_t lists = a.col("list_builds");
+  for (std::size_t k = 0; k < a.rows.size(); ++k)
+    for (std::size_t c = 0; c < a.header.size(); ++c)
+      if (c != lists) ASSERT_EQ(a.rows[k][c], b.rows[k][c]) << a.header[c] << " at row " << k;
+  EXPECT_TRUE(read_bytes(dir.file("on/psd.csv")) == read_bytes(dir.file("off/psd.csv")));
+}
+
 } // namespace
 } // namespace rubble::regression
