@@ -182,6 +182,32 @@ Vec3 wall_hist(ParticleId a, WallElementId w) {
   return Vec3{static_cast<double>(a), 0.5 * static_cast<double>(w), -static_cast<double>(a * w)};
 }
 
+/// An update as breakage, feeders and sinks make them: each particle goes with probability
+/// `share`, then `count` newcomers of 0.5 r_min to 3 r_max (beyond the levels' radii at both
+/// ends) come anywhere in the cube of edge `side`; their ids go to `newcomers` when given.
+void remove_and_add(ParticleStore& ps, NeighborList& nl, const std::vector<WallElement>& walls, const CounterRng& rng,
+                    std::uint64_t& ctr, ParticleId& next_id, double share, int count, double r_min, double r_max,
+                    double side, std::set<ParticleId>* newcomers) {
+  std::vector<Index> kept;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (rng.uniform(ctr++) < share) ps.mark_removed(static_cast<Index>(i));
+    else kept.push_back(static_cast<Index>(i));
+  }
+  ps.compact();
+  for (int q = 0; q < count; ++q) {
+    double u[4];
+    rng.uniform4(ctr++, u);
+    ParticleInit p;
+    p.id = next_id++;
+    p.radius = 0.5 * r_min * std::pow(6 * r_max / r_min, u[3]); // 0.1 .. 15 mm
+    p.density = 2500;
+    p.position = {side * u[0], side * u[1], side * u[2]};
+    ps.add(p);
+    if (newcomers) newcomers->insert(p.id);
+  }
+  nl.update(ps, walls, {}, kept);
+}
+
 /// Every listed pair's springs and every wall entry's shear set to values of its ids.
 void set_histories_by_id(NeighborList& nl, const ParticleStore& ps) {
   for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -288,24 +314,7 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
       rng.uniform4(ctr++, u);
       ps.x()[i] = nl.reference_positions()[i] + 0.26 * skin * Vec3{2 * u[0] - 1, 2 * u[1] - 1, 2 * u[2] - 1};
     }
-    std::vector<Index> kept;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      if (rng.uniform(ctr++) < 0.1) ps.mark_removed(static_cast<Index>(i));
-      else kept.push_back(static_cast<Index>(i));
-    }
-    ps.compact();
-    for (int q = 0; q < (batch % 2 == 1 ? 300 : 0); ++q) {
-      double u[4];
-      rng.uniform4(ctr++, u);
-      ParticleInit p;
-      p.id = next_id++;
-      p.radius = 0.5 * r_min * std::pow(6 * r_max / r_min, u[3]); // 0.1 .. 15 mm
-      p.density = 2500;
-      p.position = {side * u[0], side * u[1], side * u[2]};
-      ps.add(p);
-      newcomers.insert(p.id);
-    }
-    nl.update(ps, walls, {}, kept);
+    remove_and_add(ps, nl, walls, rng, ctr, next_id, 0.1, batch % 2 == 1 ? 300 : 0, r_min, r_max, side, &newcomers);
   }
   EXPECT_EQ(nl.stats().builds, 1u);
   EXPECT_EQ(nl.stats().updates, 4u);
@@ -387,23 +396,7 @@ TEST(NeighborRefresh, EqualsABuildAtTheRenewedReferencePositions) {
   std::size_t renewed = 0, kept_pairs = 0, new_pairs = 0, kept_walls = 0;
   for (int batch = 0; batch < 6; ++batch) {
     if (batch == 2 || batch == 4) { // an update between partial builds: 5 % go, 200 come
-      std::vector<Index> kept;
-      for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (rng.uniform(ctr++) < 0.05) ps.mark_removed(static_cast<Index>(i));
-        else kept.push_back(static_cast<Index>(i));
-      }
-      ps.compact();
-      for (int q = 0; q < 200; ++q) {
-        double u[4];
-        rng.uniform4(ctr++, u);
-        ParticleInit p;
-        p.id = next_id++;
-        p.radius = 0.5 * r_min * std::pow(6 * r_max / r_min, u[3]); // 0.1 .. 15 mm: beyond the levels' largest
-        p.density = 2500;
-        p.position = {side * u[0], side * u[1], side * u[2]};
-        ps.add(p);
-      }
-      nl.update(ps, walls, {}, kept);
+      remove_and_add(ps, nl, walls, rng, ctr, next_id, 0.05, 200, r_min, r_max, side, nullptr);
       continue;
     }
     // most particles creep (up to 0.2 skin from their reference), one in ten moves 0.3-0.5 skin
@@ -468,9 +461,11 @@ TEST(NeighborRefresh, EqualsABuildAtTheRenewedReferencePositions) {
 }
 
 // A wall rebuild of some parts alone keeps the other parts' entries (and histories) as they
-// were and gives the flagged parts' entries, with their histories, exactly as a rebuild of every
-// part does; each row stays in element order, so contacts are evaluated in the same order.
-TEST(NeighborRefresh, WallRebuildOfSomePartsMatchesOneOfAll) {
+// were and gives the flagged parts' entries as a search of every element of those parts finds
+// them (within r + skin + the particle's displacement from its reference), each with the
+// history of the entry of its element before; each row stays in element order, so contacts
+// are evaluated in the same order.
+TEST(NeighborRefresh, WallRebuildOfSomePartsKeepsTheOthersAndSearchesThoseAnew) {
   double side = 0;
   const double skin = 0.1e-3;
   ParticleStore ps = random_cloud(2500, 0.2e-3, 5e-3, 29, 1.2, side);
@@ -491,24 +486,34 @@ TEST(NeighborRefresh, WallRebuildOfSomePartsMatchesOneOfAll) {
   }
   for (WallElement& w : walls)
     if (w.part == 1) w.point += (0.6 * skin) * w.normal * -1.0;
-  NeighborList some = nl, all = nl;
+  NeighborList some = nl;
   some.rebuild_walls(ps, walls, WallIndex{}, std::vector<char>{0, 1, 0});
-  all.rebuild_walls(ps, walls, WallIndex{});
   std::size_t moved_rows = 0, kept = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     std::vector<std::pair<Index, Vec3>> want;
-    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
-      if (walls[nl.wall_element()[k]].part != 1) want.emplace_back(nl.wall_element()[k], nl.wall_shear()[k]);
-    for (Index k = all.wall_begin()[i]; k < all.wall_begin()[i + 1]; ++k)
-      if (walls[all.wall_element()[k]].part == 1) want.emplace_back(all.wall_element()[k], all.wall_shear()[k]);
+    bool changed = false;
+    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k) {
+      const bool part1 = walls[nl.wall_element()[k]].part == 1;
+      changed |= part1;
+      if (!part1) want.emplace_back(nl.wall_element()[k], nl.wall_shear()[k]);
+    }
+    const double reach = skin + norm(ps.x()[i] - nl.reference_positions()[i]);
+    for (std::size_t e = 0; e < walls.size(); ++e) {
+      if (walls[e].part != 1) continue;
+      Vec3 c;
+      Feature f;
+      if (!wall_candidate(walls[e], wall_distance(walls[e], ps.x()[i], c, f), ps.radius()[i], reach)) continue;
+      Vec3 h{};
+      for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k)
+        if (nl.wall_element()[k] == e) h = nl.wall_shear()[k];
+      want.emplace_back(static_cast<Index>(e), h);
+      changed = true;
+    }
     std::sort(want.begin(), want.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     std::vector<std::pair<Index, Vec3>> got;
     for (Index k = some.wall_begin()[i]; k < some.wall_begin()[i + 1]; ++k) got.emplace_back(some.wall_element()[k], some.wall_shear()[k]);
     ASSERT_EQ(got, want) << "particle " << i;
     kept += got.size();
-    bool changed = false;
-    for (Index k = all.wall_begin()[i]; k < all.wall_begin()[i + 1]; ++k) changed |= walls[all.wall_element()[k]].part == 1;
-    for (Index k = nl.wall_begin()[i]; k < nl.wall_begin()[i + 1]; ++k) changed |= walls[nl.wall_element()[k]].part == 1;
     moved_rows += changed;
   }
   EXPECT_GT(moved_rows, 50u); // rows with part-1 entries before or after

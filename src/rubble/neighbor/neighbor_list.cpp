@@ -209,27 +209,43 @@ Grid make_levels(const ParticleStore& ps, const Vec3* x, std::size_t n, double s
   return g;
 }
 
-/// Counting sort of the particles by bucket: the particles of bucket b are
-/// cell_items[cell_start[b] .. cell_start[b + 1]).
+/// The bucket of a particle on level L at position p.
+std::uint64_t bucket_of(const Grid& g, Index L, Vec3 p) {
+  const Level& l = g.lev[L];
+  return l.offset + cell_hash(cell_of(p.x, g.lo.x, l.cell), cell_of(p.y, g.lo.y, l.cell), cell_of(p.z, g.lo.z, l.cell),
+                              l.mask);
+}
+
+/// Counting sort by bucket of the particles item(0) .. item(count - 1) (kNone: skipped) at
+/// positions x: the particles of bucket b are items[start[b] .. start[b + 1]), in the order given.
+template <class Item>
+void bucket_sort(const Grid& g, const Vec3* x, const std::vector<Index>& level_of, std::size_t count, Item item,
+                 std::vector<Index>& start, std::vector<Index>& items) {
+  std::vector<std::uint32_t> bucket(count);
+  if (g.nbuckets >= 0xffffffffull) throw std::runtime_error("too many grid buckets");
+  start.assign(g.nbuckets + 1, 0);
+  for (std::size_t q = 0; q < count; ++q) {
+    const Index i = item(q);
+    if (i == NeighborList::kNone) continue;
+    const std::uint64_t b = bucket_of(g, level_of[i], x[i]);
+    bucket[q] = static_cast<std::uint32_t>(b);
+    start[b + 1]++;
+  }
+  for (std::size_t b = 0; b < g.nbuckets; ++b) start[b + 1] += start[b];
+  items.resize(start[g.nbuckets]);
+  std::vector<Index> fill(start.begin(), start.end() - 1);
+  for (std::size_t q = 0; q < count; ++q)
+    if (const Index i = item(q); i != NeighborList::kNone) items[fill[bucket[q]]++] = i;
+}
+
+/// The particles [0, n) but the removed ones sorted by bucket (bucket_sort).
 void sort_into_buckets(const ParticleStore& ps, const Vec3* x, std::size_t n, const Grid& g,
                        const std::vector<Index>& level_of, std::vector<Index>& cell_start,
                        std::vector<Index>& cell_items) {
-  std::vector<std::uint32_t> bucket(n);
-  if (g.nbuckets >= 0xffffffffull) throw std::runtime_error("too many grid buckets");
-  cell_start.assign(g.nbuckets + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (ps.removed(static_cast<Index>(i))) continue;
-    const Level& l = g.lev[level_of[i]];
-    const std::uint64_t b = l.offset + cell_hash(cell_of(x[i].x, g.lo.x, l.cell), cell_of(x[i].y, g.lo.y, l.cell),
-                                                 cell_of(x[i].z, g.lo.z, l.cell), l.mask);
-    bucket[i] = static_cast<std::uint32_t>(b);
-    cell_start[b + 1]++;
-  }
-  for (std::size_t b = 0; b < g.nbuckets; ++b) cell_start[b + 1] += cell_start[b];
-  cell_items.resize(cell_start[g.nbuckets]);
-  std::vector<Index> fill(cell_start.begin(), cell_start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i)
-    if (!ps.removed(static_cast<Index>(i))) cell_items[fill[bucket[i]]++] = static_cast<Index>(i);
+  bucket_sort(
+      g, x, level_of, n,
+      [&](std::size_t q) { return ps.removed(static_cast<Index>(q)) ? NeighborList::kNone : static_cast<Index>(q); },
+      cell_start, cell_items);
 }
 
 /// Appends to `out` the partners j of particle i within r_i + r_j + skin: every j on a
@@ -411,31 +427,6 @@ void NeighborList::wall_candidates_in_blocks(const ParticleStore& ps, std::span<
   }
 }
 
-void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index) {
-  new_wall_version();
-  const std::size_t n = ps.size();
-  if (num_particles() != n) throw std::logic_error("rebuild_walls: particles changed since the last build");
-  // keep the active wall history, as a full build does
-  const bool epsd = cfg_.rolling_history;
-  old_wbegin_.assign(n + 1, 0);
-  old_welem_.clear();
-  old_wid_.clear();
-  old_wshear_.clear();
-  old_wroll_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    keep_wall_entries(i, epsd);
-  }
-  wbegin_.assign(n + 1, 0);
-  wall_candidates_in_blocks(ps, walls, index, nullptr, wbegin_);
-  for (std::size_t i = 0; i < n; ++i) wbegin_[i + 1] += wbegin_[i];
-  gather_wall_blocks(n, walls);
-  carry_wall_history(n);
-  for (auto& v : block_walls_) release(v);
-  release(old_wbegin_, old_welem_, old_wid_, old_wshear_, old_wroll_);
-  ++stats_.wall_builds;
-  stats_.wall_pairs = welem_.size();
-}
-
 void NeighborList::rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                                  const std::vector<char>& parts) {
   new_wall_version();
@@ -494,22 +485,6 @@ void NeighborList::adopt_wall_rows(WallRows& rows) {
   wid_.swap(rows.id);
   wshear_.swap(rows.shear);
   wroll_.swap(rows.roll);
-}
-
-void NeighborList::carry_wall_history(std::size_t n) {
-  const bool epsd = cfg_.rolling_history;
-  wshear_.assign(welem_.size(), Vec3{});
-  wroll_.assign(epsd ? welem_.size() : 0, Vec3{});
-  const bool old_wall_epsd = !old_wroll_.empty();
-#pragma omp parallel for schedule(static, 1024)
-  for (std::size_t i = 0; i < n; ++i)
-    for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k)
-      for (Index ok = old_wbegin_[i]; ok < old_wbegin_[i + 1]; ++ok) {
-        if (old_wid_[ok] != wid_[k]) continue;
-        wshear_[k] = old_wshear_[ok];
-        if (epsd && old_wall_epsd) wroll_[k] = old_wroll_[ok];
-        break;
-      }
 }
 
 void NeighborList::export_wall_list(std::vector<Index>& counts, std::vector<Index>& elements) const {
@@ -606,28 +581,15 @@ void NeighborList::index_inserted(const ParticleStore& ps) {
   // the inserted particles (new since the build, or renewed) in buckets of the grid's levels
   // and cells at their reference positions: the grid's own buckets cannot grow, and a search
   // of every inserted particle by every searched one grew as their square
-  const Grid& g = grid_;
   const double* r = ps.radius();
   aux_count_.fill(0);
   aux_rmax_.fill(0.0);
-  aux_start_.assign(g.nbuckets + 1, 0);
-  std::vector<std::uint32_t> bucket(inserted_.size());
-  for (std::size_t q = 0; q < inserted_.size(); ++q) {
-    const Index i = inserted_[q];
-    const Index L = level_of_[i];
-    const Level& l = g.lev[L];
-    const Vec3 p = x0_[i];
-    const std::uint64_t b = l.offset + cell_hash(cell_of(p.x, g.lo.x, l.cell), cell_of(p.y, g.lo.y, l.cell),
-                                                 cell_of(p.z, g.lo.z, l.cell), l.mask);
-    bucket[q] = static_cast<std::uint32_t>(b);
-    aux_start_[b + 1]++;
-    aux_count_[L]++;
-    aux_rmax_[L] = std::max(aux_rmax_[L], r[i]);
+  for (const Index i : inserted_) {
+    aux_count_[level_of_[i]]++;
+    aux_rmax_[level_of_[i]] = std::max(aux_rmax_[level_of_[i]], r[i]);
   }
-  for (std::size_t b = 0; b < g.nbuckets; ++b) aux_start_[b + 1] += aux_start_[b];
-  aux_items_.resize(inserted_.size());
-  std::vector<Index> fill(aux_start_.begin(), aux_start_.end() - 1);
-  for (std::size_t q = 0; q < inserted_.size(); ++q) aux_items_[fill[bucket[q]]++] = inserted_[q]; // index order in a bucket
+  bucket_sort(grid_, x0_.data(), level_of_, inserted_.size(), [&](std::size_t q) { return inserted_[q]; }, aux_start_,
+              aux_items_); // index order in a bucket
 }
 
 void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
@@ -684,26 +646,21 @@ void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vec
       std::sort(buckets.begin(), buckets.end()); // hashed cells may collide: each bucket once
       buckets.erase(std::unique(buckets.begin(), buckets.end()), buckets.end());
     }
+    // the level's items of one bucket table: all of them, or those of the buckets in reach
+    auto scan = [&](const std::vector<Index>& start, const std::vector<Index>& items, bool all, auto&& visit) {
+      if (all) {
+        for (Index s = start[b0]; s < start[b1]; ++s) visit(items[s]);
+        return;
+      }
+      for (const std::uint64_t b : buckets)
+        for (Index s = start[b]; s < start[b + 1]; ++s) visit(items[s]);
+    };
     // the grid's particles at their reference positions (kNone: gone, or renewed since)
-    if (nmain > 0) {
-      if (all_main) {
-        for (Index s = cell_start_[b0]; s < cell_start_[b1]; ++s)
-          if (cell_items_[s] != kNone) consider(cell_items_[s]);
-      } else {
-        for (const std::uint64_t b : buckets)
-          for (Index s = cell_start_[b]; s < cell_start_[b + 1]; ++s)
-            if (cell_items_[s] != kNone) consider(cell_items_[s]);
-      }
-    }
+    if (nmain > 0) scan(cell_start_, cell_items_, all_main, [&](Index j) {
+        if (j != kNone) consider(j);
+      });
     // the particles inserted or renewed since the build (index_inserted)
-    if (naux > 0) {
-      if (all_aux) {
-        for (Index s = aux_start_[b0]; s < aux_start_[b1]; ++s) consider_inserted(aux_items_[s]);
-      } else {
-        for (const std::uint64_t b : buckets)
-          for (Index s = aux_start_[b]; s < aux_start_[b + 1]; ++s) consider_inserted(aux_items_[s]);
-      }
-    }
+    if (naux > 0) scan(aux_start_, aux_items_, all_aux, consider_inserted);
   }
 }
 
@@ -855,10 +812,7 @@ void NeighborList::refresh_moved(const ParticleStore& ps, std::span<const WallEl
   // 1. each moved particle out of its grid cell (unless inserted or renewed since the grid was
   //    made: then it is in inserted_), to its reference position now, and into inserted_
   for (const Index i : moved) {
-    const Level& l = grid_.lev[level_of_[i]];
-    const Vec3 p = x0_[i];
-    const std::uint64_t b = l.offset + cell_hash(cell_of(p.x, grid_.lo.x, l.cell), cell_of(p.y, grid_.lo.y, l.cell),
-                                                 cell_of(p.z, grid_.lo.z, l.cell), l.mask);
+    const std::uint64_t b = bucket_of(grid_, level_of_[i], x0_[i]);
     for (Index s = cell_start_[b]; s < cell_start_[b + 1]; ++s)
       if (cell_items_[s] == i) {
         cell_items_[s] = kNone;

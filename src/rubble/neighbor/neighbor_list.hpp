@@ -99,19 +99,17 @@ public:
   /// `base` sets the levels of radii (a restore); by default they come from the smallest radius.
   void build(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
              std::span<const Index> new_to_old, LevelBase base = {});
-  /// Rebuilds only the wall lists (particle indices unchanged since the last build), when a
-  /// machine part moved more than half the skin. A particle that moved delta since the last
-  /// full build takes walls within r + skin + delta, which keeps the list valid until the
-  /// particle triggers a full build (delta + skin/2 more at most) or a part moves skin/2 more.
   /// The same with every wall element a candidate of every particle (small tests).
   void build(const ParticleStore& ps, std::span<const WallElement> walls, std::span<const Index> new_to_old) {
     build(ps, walls, WallIndex{}, new_to_old);
   }
-  void rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index);
-  /// The same for the elements of the parts flagged in `parts` alone (those that moved half
-  /// the skin since their last search): every other entry, with its history, stays. Rows stay
-  /// in element order, so a touching contact is listed, and evaluated, where a rebuild of
-  /// every part would put it: the forces are the same to the bit.
+  /// Rebuilds the wall lists of the parts flagged in `parts` (one flag per part; those that
+  /// moved since their last search), particle indices unchanged since the last build: every
+  /// other part's entry, with its history, stays. A particle that moved delta from its
+  /// reference position takes walls within r + skin + delta, which keeps the list valid until
+  /// the particle orders a build (delta + skin/2 more at most) or a flagged part moves skin/2
+  /// more. Rows stay in element order, so a touching contact is listed, and evaluated, where a
+  /// search of every part would put it: the forces do not depend on which parts were searched.
   void rebuild_walls(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                      const std::vector<char>& parts);
   /// Brings the lists up to date after particles were removed or appended, without searching
@@ -279,7 +277,6 @@ private:
   /// order; `parts` (when given): of the parts flagged alone.
   void find_walls(Vec3 x, double r, double extra, std::span<const WallElement> walls, const WallIndex& index,
                   std::vector<Index>& scratch, std::vector<Index>& out, const std::vector<char>* parts = nullptr) const;
-  void carry_wall_history(std::size_t n);
   /// A wall rebuild's search: each particle's wall candidates (of the flagged parts, when given)
   /// into block_walls_, in fixed blocks of particles, and their number at count[i + 1].
   void wall_candidates_in_blocks(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,

@@ -465,9 +465,8 @@ bool Simulation::refresh_moved_lists() {
   // (more than a quarter of the particles: renewing costs about what a build does) or when the
   // particles renewed since the last build exceed half of all: the grid of the last build then
   // holds few of the particles where they are, and a build also restores the spatial sort's
-  // order. The rule reads only
-  // what a checkpoint holds (positions, references, the count renewed), so a restart decides
-  // the same. Not with MPI ranks (their exchange goes with the builds), nor when particles or
+  // order. The rule reads only what a checkpoint holds (positions, references, the count
+  // renewed), so a restart decides the same. Not with MPI ranks (their exchange goes with the builds), nor when particles or
   // walls changed since the lists were last made.
   if (!cfg_.partial_builds || dom_ || structure_changed_ || walls_changed_ || !to_last_build_.empty()) return false;
   const std::size_t n = ps_.size();

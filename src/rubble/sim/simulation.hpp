@@ -368,8 +368,9 @@ private:
   double part_displacement() const;        ///< largest motion of a part since its wall build
   static double part_moved(const Part& p); ///< bound on the motion of part p's surface since its wall build
   void mark_parts_built();
-  /// The wall lists of the parts that moved more than half the skin since their last search
-  /// searched again, every other part's entries kept; those parts' reference poses reset.
+  /// The wall lists of the parts that moved more than a quarter of the skin since their last
+  /// search searched again (the caller found one beyond half), every other part's entries
+  /// kept; those parts' reference poses reset.
   void rebuild_moved_part_walls();
   /// Part forces summed, hinge accelerations; with `advance` also the hinges' second half
   /// kick, drive work and wear (false at setup, which only evaluates).
