@@ -139,6 +139,35 @@ TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
     }
   }
   EXPECT_GT(wall_pairs, 100u);
+
+  // the chunk kick's release order: chunk c is released at the last chunk whose listed pairs
+  // reach into it (the chunk itself at least), every chunk exactly once, ascending within a
+  // release point. A coarse level's particle lists partners of lower index, so some chunks wait
+  const std::size_t ch = nl.chunk_size(), nc = nl.num_chunks();
+  ASSERT_EQ(nc, (ps.size() + ch - 1) / ch);
+  std::vector<std::size_t> want_at(nc);
+  for (std::size_t c = 0; c < nc; ++c) want_at[c] = c;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    for (Index k = nl.begin()[i]; k < nl.begin()[i + 1]; ++k)
+      want_at[nl.partner()[k] / ch] = std::max(want_at[nl.partner()[k] / ch], i / ch);
+  std::vector<int> seen(nc, 0);
+  std::size_t waiting = 0;
+  EXPECT_EQ(nl.release_begin()[0], 0u);
+  EXPECT_EQ(nl.release_begin()[nc], nc);
+  for (std::size_t p = 0; p < nc; ++p) {
+    for (Index q = nl.release_begin()[p]; q < nl.release_begin()[p + 1]; ++q) {
+      const Index c = nl.release_order()[q];
+      ASSERT_LT(c, nc);
+      ++seen[c];
+      EXPECT_EQ(want_at[c], p) << "chunk " << c;
+      if (q > nl.release_begin()[p]) EXPECT_LT(nl.release_order()[q - 1], c);
+    }
+  }
+  for (std::size_t c = 0; c < nc; ++c) {
+    EXPECT_EQ(seen[c], 1) << "chunk " << c;
+    waiting += want_at[c] > c;
+  }
+  EXPECT_GE(waiting, 3u) << "no chunk waits for a later one: the test does not test the wait";
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, NeighborBruteForce, ::testing::Values(1, 2),

@@ -559,6 +559,10 @@ void NeighborList::build_cross_slots() {
   gather_begin_.assign(n + 1, 0);
   gather_slot_.resize(nslots);
   std::vector<Index> target(nslots);
+  // the last chunk that reads or writes each chunk's particles: the chunk itself, or one whose
+  // pairs reach into it (their partners' state is read, their reactions go to its cross slots)
+  std::vector<Index> last_user(nc);
+  for (std::size_t c = 0; c < nc; ++c) last_user[c] = static_cast<Index>(c);
   for (std::size_t c = 0; c < nc; ++c) {
     const Index a = static_cast<Index>(c * ch), b = static_cast<Index>(std::min(n, (c + 1) * ch));
     Index s = chunk_slot_begin_[c];
@@ -567,12 +571,22 @@ void NeighborList::build_cross_slots() {
       if (j < a || j >= b) {
         target[s++] = j;
         gather_begin_[j + 1]++;
+        Index& u = last_user[j / ch];
+        u = std::max(u, static_cast<Index>(c));
       }
     }
   }
   for (std::size_t i = 0; i < n; ++i) gather_begin_[i + 1] += gather_begin_[i];
   std::vector<Index> fill(gather_begin_.begin(), gather_begin_.end() - 1);
   for (std::size_t s = 0; s < nslots; ++s) gather_slot_[fill[target[s]]++] = static_cast<Index>(s);
+  // chunks by the chunk after whose end they are free (a counting sort, chunks ascending
+  // within each)
+  release_begin_.assign(nc + 1, 0);
+  for (std::size_t c = 0; c < nc; ++c) release_begin_[last_user[c] + 1]++;
+  for (std::size_t c = 0; c < nc; ++c) release_begin_[c + 1] += release_begin_[c];
+  release_order_.resize(nc);
+  std::vector<Index> at(release_begin_.begin(), release_begin_.end() - 1);
+  for (std::size_t c = 0; c < nc; ++c) release_order_[at[last_user[c]]++] = static_cast<Index>(c);
 }
 
 Index NeighborList::level_of_radius(double r) const { return level_for(r, grid_.rmin, grid_.nlev); }
@@ -1005,7 +1019,7 @@ std::size_t NeighborList::bytes() const {
   std::size_t b = vb(begin_) + vb(partner_) + vb(shear_) + vb(roll_) + vb(wbegin_) + vb(welem_) + vb(wid_) +
                   vb(wshear_) + vb(wroll_) + vb(old_begin_) + vb(old_partner_) + vb(old_shear_) +
                   vb(old_roll_) + vb(old_wbegin_) + vb(old_welem_) + vb(old_wid_) + vb(old_wshear_) +
-                  vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_slot_) +
+                  vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_slot_) + vb(release_begin_) + vb(release_order_) +
                   vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_) + vb(inserted_) + vb(aux_start_) + vb(aux_items_);
   for (const auto& v : block_partners_) b += vb(v);
   for (const auto& v : block_walls_) b += vb(v);

@@ -196,6 +196,13 @@ public:
   const ListOffset* chunk_slot_begin() const { return chunk_slot_begin_.data(); }
   const ListOffset* gather_begin() const { return gather_begin_.data(); }
   const ListOffset* gather_slot() const { return gather_slot_.data(); }
+  /// The chunks in the order they become free: no pair of a chunk after chunk p reads or writes
+  /// the particles of chunks release_order()[release_begin()[p] .. release_begin()[p + 1]), so
+  /// once chunks 0..p have been evaluated, those chunks' particles may be integrated (the force
+  /// loop's chunk kick, sim/chunk_kick.hpp). A chunk is free at the latest chunk whose pairs
+  /// reach it, never before itself.
+  const Index* release_begin() const { return release_begin_.data(); }
+  const Index* release_order() const { return release_order_.data(); }
   Vec3* cross_force() { return cross_f_.data(); }
   const Vec3* cross_force() const { return cross_f_.data(); }
   Vec3* cross_torque() { return cross_t_.data(); }
@@ -320,6 +327,7 @@ private:
   std::vector<std::vector<Index>> block_partners_, block_walls_;
   std::vector<Vec3> x0_; ///< positions at the last build
   std::vector<Index> chunk_slot_begin_, gather_begin_, gather_slot_;
+  std::vector<Index> release_begin_, release_order_; ///< chunks by when they are free (release_begin())
   std::vector<Vec3> cross_f_, cross_t_;
   std::vector<double> cross_e_, cross_r_;
   // the grid of the last build, kept for updates (indices renumbered when particles go;

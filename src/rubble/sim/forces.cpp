@@ -4,15 +4,18 @@
 //
 // Work is split into fixed chunks of particles (independent of the thread count). A pair
 // whose partner lies in another chunk writes its reaction to a cross slot, which the
-// partner's chunk adds in slot order afterwards (step() fuses that with its second kick), so
-// results are bitwise the same on any number of threads.
+// partner's chunk adds in slot order once no chunk left to evaluate writes it (with step()'s
+// second kick: the chunk kick, chunk_kick.hpp), so results are bitwise the same on any number
+// of threads.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "rubble/contact/hertz_mindlin.hpp"
 #include "rubble/contact/law_table.hpp"
 #include "rubble/contact/sibling.hpp"
 #include "rubble/core/fixed_point.hpp"
+#include "rubble/sim/chunk_kick.hpp"
 #include "rubble/sim/simulation.hpp"
 #include "rubble/sim/wall_contact.hpp"
 #include "rubble/sim/young_fragments.hpp"
@@ -143,6 +146,14 @@ struct Observers {
   double archard;
 };
 
+/// The chunk kick (chunk_kick.hpp) and when each chunk's particles are free for it
+/// (NeighborList::release_order); `done` marks the evaluated chunks.
+struct KickSchedule {
+  const ChunkKick* kick = nullptr;
+  const Index *begin = nullptr, *order = nullptr;
+  unsigned char* done = nullptr;
+};
+
 /// Everything, as compute_forces gathers it.
 struct ForceContext {
   std::size_t n = 0, chunk_size = 0, chunks = 0;
@@ -158,6 +169,7 @@ struct ForceContext {
   LawStep step;
   YoungFragments young;
   LoopFlags flags{};
+  KickSchedule kick{};
 };
 
 /// The sibling law with the spring scale and its rate of the contact's age.
@@ -574,6 +586,11 @@ template <class Law, bool Energy, bool Exact>
 /// which thread takes which chunk).
 template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext& c) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
+  // the chunk kick: chunks [0, prefix) are evaluated (read and written in the critical section
+  // below), and release_order's entries [0, claimed) have been taken by a thread
+  const KickSchedule ks = c.kick;
+  std::size_t prefix = 0;
+  std::atomic<std::size_t> claimed{0};
   // the views are copied inside the parallel region: shared with the threads, a struct is
   // reached through a pointer to this frame
 #pragma omp parallel
@@ -594,6 +611,17 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   PairTile t; // this thread's
   ApartPairs apart;
   const EvalTile eval = eval_tile_for<Law, Energy>(step.advance, young.on);
+  // integrates the free chunks among release_order's first `limit` that no thread took yet.
+  // `limit` comes from this thread's own critical section, after which the writes of every
+  // chunk those need are visible to it
+  auto integrate_free = [&](std::size_t limit) {
+    std::size_t k = claimed.load(std::memory_order_relaxed);
+    while (k < limit)
+      if (claimed.compare_exchange_weak(k, k + 1, std::memory_order_relaxed)) {
+        (*ks.kick)(ks.order[k]);
+        k = claimed.load(std::memory_order_relaxed);
+      }
+  };
 #pragma omp for schedule(dynamic, 1)
   for (std::size_t chunk = 0; chunk < nc; ++chunk) {
     const Index first = static_cast<Index>(chunk * ch);
@@ -653,7 +681,19 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       if constexpr (Exact) obs.xaudit_chunk[chunk] = audit_sum;
       else obs.audit_chunk[chunk] = audit_sum;
     }
+    if (ks.kick) { // the chunks this one was the last to use are free now
+      std::size_t limit;
+#pragma omp critical(rubble_chunk_kick)
+      {
+        ks.done[chunk] = 1;
+        while (prefix < nc && ks.done[prefix]) ++prefix;
+        limit = ks.begin[prefix];
+      }
+      integrate_free(limit);
+    }
   }
+  // (after the loop's barrier every chunk is evaluated) the chunks still waiting
+  if (ks.kick) integrate_free(nc);
   }
 }
 
@@ -683,7 +723,15 @@ YoungFragments Simulation::young_fragments() const {
   return y;
 }
 
-void Simulation::compute_forces(bool advance, ForceParts which) {
+void Simulation::prepare_force_arrays() {
+  const std::size_t n = ps_.size();
+  if (!shear_fraction_.empty()) strain_.resize(n);
+  if (rolling_is_implicit(cfg_.rolling)) roll_mag_.resize(n);
+  if (cfg_.exact_sums) xsums_.resize(n);
+}
+
+void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick* kick) {
+  prepare_force_arrays();
   ForceContext c;
   c.n = ps_.size();
   c.owned = owned();
@@ -695,12 +743,7 @@ void Simulation::compute_forces(bool advance, ForceParts which) {
              vtx_begin_.data(), vtx_items_.data()};
   c.cross = {nl_.cross_force(), nl_.cross_torque(), nl_.cross_energy(), nl_.cross_rolling(), nl_.chunk_slot_begin()};
   const bool energy = !shear_fraction_.empty();
-  if (energy) strain_.resize(c.n);
-  if (rolling_is_implicit(cfg_.rolling)) roll_mag_.resize(c.n);
   const bool exact = cfg_.exact_sums;
-  if (exact) {
-    xsums_.resize(c.n);
-  }
   c.out = {ps_.f(), ps_.t(), strain_.data(), roll_mag_.data(), xsums_.data()};
   c.table = {pair_table_.data(), nmat_};
   const std::size_t np = parts_.size();
@@ -726,6 +769,10 @@ void Simulation::compute_forces(bool advance, ForceParts which) {
   c.step.advance = advance;
   c.young = young_fragments();
   c.flags = {audit_on_, wear_on_, which != ForceParts::Walls, which != ForceParts::Pairs};
+  if (kick) {
+    chunk_done_.assign(c.chunks, 0);
+    c.kick = {kick, nl_.release_begin(), nl_.release_order(), chunk_done_.data()};
+  }
   static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumContactLaws>{});
   kLoops[static_cast<std::size_t>(cfg_.rolling)][(energy ? 1 : 0) + (exact ? 2 : 0)](c);
 }

@@ -10,6 +10,7 @@
 #include "rubble/contact/sibling.hpp"
 #include "rubble/core/error.hpp"
 #include "rubble/io/archive.hpp"
+#include "rubble/sim/chunk_kick.hpp"
 #include "rubble/sim/wall_contact.hpp"
 
 namespace rubble {
@@ -56,58 +57,6 @@ T fixed_order_sum(std::size_t n, F term, bool exact, Reduce reduce) {
   return s;
 }
 
-/// The cross-chunk slots of one particle added in slot order (forces.cpp writes them): the one
-/// gather that the set-up and the step's second half kick share.
-struct CrossGather {
-  const Index *gb, *gs;
-  const Vec3 *cf, *ct;
-  const double *ce, *cr;
-  bool energy, roll;
-  CrossGather(const NeighborList& nl, bool with_energy, bool with_roll)
-      : gb(nl.gather_begin()), gs(nl.gather_slot()), cf(nl.cross_force()), ct(nl.cross_torque()),
-        ce(nl.cross_energy()), cr(nl.cross_rolling()), energy(with_energy), roll(with_roll) {}
-  /// Adds i's slots to its force f, torque t, strain energy se[i] and rolling magnitude tr.
-  void operator()(std::size_t i, Vec3& f, Vec3& t, double* se, double& tr) const {
-    for (Index s = gb[i]; s < gb[i + 1]; ++s) {
-      f += cf[gs[s]];
-      t += ct[gs[s]];
-      if (energy) se[i] += ce[gs[s]];
-      if (roll) tr += cr[gs[s]];
-    }
-  }
-  /// The same for exact sums: i's slots added to its fixed-point sums x, each rounded to
-  /// double once.
-  void operator()(std::size_t i, const FixedSums& x, Vec3& f, Vec3& t, double* se, double& tr) const {
-    FixedVec3 fs = x.f, ts = x.t;
-    Fixed es = x.strain, rs = x.roll;
-    for (Index s = gb[i]; s < gb[i + 1]; ++s) {
-      fs += to_fixed(cf[gs[s]]);
-      ts += to_fixed(ct[gs[s]]);
-      if (energy) es += to_fixed(ce[gs[s]]);
-      if (roll) rs += to_fixed(cr[gs[s]]);
-    }
-    f = to_double(fs);
-    t = to_double(ts);
-    if (energy) se[i] = to_double(es);
-    if (roll) tr = to_double(rs);
-  }
-};
-
-/// A half kick of one particle: gravity and the force on v, the torque on w. The first kick,
-/// the second and run()'s fused pass all call it, so they do the same operations in the same
-/// order (the fused pass's bitwise equality rests on it).
-inline void half_kick(Vec3& v, Vec3& w, Vec3 f, Vec3 t, double inv_mass, double inv_inertia, double hdt, Vec3 g) {
-  v += hdt * (inv_mass * f + g);
-  w += (hdt * inv_inertia) * t;
-}
-
-/// The drift of one particle after its first half kick; returns its squared displacement since
-/// the list build at x0 (0 without one).
-inline double drift(Vec3& x, Vec3 v, double dt, const Vec3* x0) {
-  x += dt * v;
-  return x0 ? norm2(x - *x0) : 0.0;
-}
-
 /// Interleaves the low 21 bits of v with two zero bits between each (Morton encoding).
 std::uint64_t spread3(std::uint64_t v) {
   v &= 0x1fffff;
@@ -123,6 +72,43 @@ std::uint64_t spread3(std::uint64_t v) {
 
 double rayleigh_time(double radius, const Material& m) {
   return M_PI * radius * std::sqrt(m.density / m.shear_modulus()) / (0.1631 * m.poisson_ratio + 0.8766);
+}
+
+void ChunkKick::operator()(std::size_t c) const {
+  const std::size_t i1 = std::min(owned, (c + 1) * chunk_size); // MPI: ghosts are not integrated here
+  double loss = 0; // in this frame: the per-chunk array is shared (no false sharing)
+  Fixed xloss = 0;
+  double d2 = 0;
+  for (std::size_t i = c * chunk_size; i < i1; ++i) {
+    double tr = roll ? roll_mag[i] : 0.0;
+    Vec3 fi = f[i], ti = t[i], vi = v[i], wi = w[i];
+    if (exact) gather(i, xs[i], fi, ti, strain, tr);
+    else gather(i, fi, ti, strain, tr);
+    half_kick(vi, wi, fi, ti, inv_mass[i], inv_inertia[i], hdt, g);
+    if (roll && tr > 0) {
+      const Vec3 w0 = wi;
+      wi = apply_rolling_friction(w0, dt * inv_inertia[i] * tr);
+      if (audit_roll) {
+        const double e = 0.5 * (norm2(w0) - norm2(wi)) / inv_inertia[i];
+        if (exact) xloss += to_fixed(e);
+        else loss += e;
+      }
+    }
+    if (fuse) { // the next step's first half kick and drift, as at its start
+      half_kick(vi, wi, fi, ti, inv_mass[i], inv_inertia[i], hdt, g);
+      d2 = std::max(d2, drift(x[i], vi, dt, ref ? ref + i : nullptr));
+    } else { // the forces stay for the next step's first half kick (and checkpoints)
+      f[i] = fi;
+      t[i] = ti;
+    }
+    v[i] = vi;
+    w[i] = wi;
+  }
+  if (audit_roll) {
+    if (exact) xroll_loss[c] = xloss;
+    else roll_loss[c] = loss;
+  }
+  if (fuse) disp2[c] = d2;
 }
 
 Simulation::Simulation(MaterialTable materials, SimConfig cfg) : mats_(std::move(materials)), cfg_(cfg) {
@@ -551,77 +537,33 @@ void Simulation::step(bool fuse_next) {
     if (wall_build) rebuild_moved_part_walls();
   }
   lap(times_.lists);
-  // 4. contact forces
-  compute_forces();
-  lap(times_.forces);
-  // 5. cross-chunk sums in slot order, then the second half kick
-  Vec3* fw = ps_.f();
-  Vec3* tw = ps_.t();
-  x = ps_.x(); // arrays may have moved in a rebuild
-  v = ps_.v();
-  w = ps_.w();
-  im = ps_.inv_mass();
-  ii = ps_.inv_inertia();
-  double* se = strain_.data();
-  // cdt_edem's rolling friction, a dry friction on each body's spin applied implicitly over the
-  // whole step after the kick (Rolling<CdtEdem>); the rotational energy it takes goes to the
-  // audit, summed per chunk in chunk order
-  const bool roll = rolling_is_implicit(cfg_.rolling);
-  const double* rm = roll_mag_.data();
-  const CrossGather gather(nl_, !shear_fraction_.empty(), roll);
-  const std::size_t ch = nl_.chunk_size(), nc = nl_.num_chunks();
-  const bool audit_roll = roll && audit_on_;
+  // 4. contact forces; 5. as each chunk's particles are free (no pair still to be evaluated
+  //    reads or writes them), the loop adds their cross-chunk sums in slot order and makes
+  //    their second half kick (chunk_kick.hpp)
+  prepare_force_arrays();
   const bool exact = cfg_.exact_sums;
+  const bool roll = rolling_is_implicit(cfg_.rolling);
+  const bool audit_roll = roll && audit_on_;
+  const std::size_t nc = nl_.num_chunks();
   if (audit_roll) {
     if (exact) xroll_loss_chunk_.assign(nc, 0);
     else roll_loss_chunk_.assign(nc, 0.0);
   }
-  double* rloss = roll_loss_chunk_.data();
-  Fixed* xrloss = xroll_loss_chunk_.data();
-  const FixedSums* xs = xsums_.data();
-  const std::size_t n_own = owned(); // MPI: ghosts are not integrated here
   // run(): the next step's first half kick and drift in the same pass, when nothing looks at the
   // particles in between (no hook; one process, whose lists need no exchange before the drift)
   const bool fuse = fuse_next && hook_ == nullptr && !dom_;
-  const Vec3* xr = nl_.reference_positions();
-  const bool next_ref = fuse && nl_.num_particles() == ps_.size();
-  double next_disp2 = 0;
-#pragma omp parallel for schedule(dynamic, 1) reduction(max : next_disp2)
-  for (std::size_t c = 0; c < nc; ++c) {
-    const std::size_t i1 = std::min(n_own, (c + 1) * ch);
-    double loss = 0; // in this thread's frame: the per-chunk array is shared (no false sharing)
-    Fixed xloss = 0;
-    for (std::size_t i = c * ch; i < i1; ++i) {
-      double tr = roll ? rm[i] : 0.0;
-      Vec3 fi = fw[i], ti = tw[i], vi = v[i], wi = w[i];
-      if (exact) gather(i, xs[i], fi, ti, se, tr);
-      else gather(i, fi, ti, se, tr);
-      half_kick(vi, wi, fi, ti, im[i], ii[i], hdt, g);
-      if (roll && tr > 0) {
-        const Vec3 w0 = wi;
-        wi = apply_rolling_friction(w0, dt * ii[i] * tr);
-        if (audit_roll) {
-          const double e = 0.5 * (norm2(w0) - norm2(wi)) / ii[i];
-          if (exact) xloss += to_fixed(e);
-          else loss += e;
-        }
-      }
-      if (fuse) { // the next step's first half kick and drift, as at its start
-        half_kick(vi, wi, fi, ti, im[i], ii[i], hdt, g);
-        next_disp2 = std::max(next_disp2, drift(x[i], vi, dt, next_ref ? xr + i : nullptr));
-      } else { // the forces stay for the next step's first half kick (and checkpoints)
-        fw[i] = fi;
-        tw[i] = ti;
-      }
-      v[i] = vi;
-      w[i] = wi;
-    }
-    if (audit_roll) {
-      if (exact) xrloss[c] = xloss;
-      else rloss[c] = loss;
-    }
-  }
+  if (fuse) disp2_chunk_.assign(nc, 0.0);
+  const ChunkKick kick{ps_.x(), ps_.v(), ps_.w(), ps_.f(), ps_.t(), ps_.inv_mass(), ps_.inv_inertia(),
+                       strain_.data(), roll_mag_.data(), xsums_.data(),
+                       fuse && nl_.num_particles() == ps_.size() ? nl_.reference_positions() : nullptr,
+                       CrossGather(nl_, !shear_fraction_.empty(), roll), nl_.chunk_size(), owned(), dt, hdt, g,
+                       roll, audit_roll, exact, fuse, roll_loss_chunk_.data(), xroll_loss_chunk_.data(),
+                       disp2_chunk_.data()};
+  compute_forces(true, ForceParts::All, &kick);
+  lap(times_.forces);
   if (fuse) {
+    double next_disp2 = 0;
+    for (double d : disp2_chunk_) next_disp2 = std::max(next_disp2, d);
     drifted_ = true;
     drifted_disp2_ = next_disp2;
   }

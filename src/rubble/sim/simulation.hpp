@@ -23,6 +23,8 @@
 
 namespace rubble {
 
+struct ChunkKick;
+
 class BinaryWriter;
 class BinaryReader;
 class Simulation;
@@ -329,7 +331,11 @@ private:
   /// The contact forces at the current positions (forces.cpp). `advance` false: evaluate only,
   /// the contacts' springs neither grow nor are written (the set-up's initial forces).
   enum class ForceParts { All, Pairs, Walls };
-  void compute_forces(bool advance = true, ForceParts which = ForceParts::All);
+  /// With `kick`, each chunk's particles are integrated as soon as they are free (chunk_kick.hpp).
+  void compute_forces(bool advance = true, ForceParts which = ForceParts::All, const ChunkKick* kick = nullptr);
+  /// The per-particle arrays the force loop writes, at the store's size (before pointers to
+  /// them are taken).
+  void prepare_force_arrays();
   /// compute_forces(false, which) and the cross-chunk sums: the forces of the current state.
   void evaluate_forces(ForceParts which = ForceParts::All);
   [[nodiscard]] YoungFragments young_fragments() const;
@@ -425,6 +431,8 @@ private:
   /// drift, whose largest displacement since the list build (squared) is `drifted_disp2_`
   bool drifted_ = false;
   double drifted_disp2_ = 0;
+  std::vector<double> disp2_chunk_; ///< the fused drift's largest squared displacement, per chunk
+  std::vector<unsigned char> chunk_done_; ///< the force loop's evaluated chunks (with a chunk kick)
   void step(bool fuse_next);
   double time_ = 0;
   std::size_t steps_ = 0;
