@@ -145,11 +145,13 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
   const auto n_local = static_cast<double>(sim.owned());
   const auto dg = sim.diagnostics();
   const auto& st = sim.neighbors().stats();
-  say(fmt::format("# {}: {} particles, {}rolling {}, {} untimed steps, {} grid levels, {:.2f} list pairs, {:.3f} wall "
+  say(fmt::format("# {}: {} particles, {}rolling {}, {} untimed steps, {} grid levels, {:.2f} list pairs ({:.2f} "
+                  "across chunks), {:.3f} wall "
                   "list pairs and {:.2f} contacts per particle, {} list builds, {} partial builds and {} wall-list "
                   "rebuilds in the timed steps\n",
                   o.file, sim.live_particles(), setting, o.rolling, warmup, st.levels,
-                  static_cast<double>(st.pairs) / n_local, static_cast<double>(st.wall_pairs) / n_local,
+                  static_cast<double>(st.pairs) / n_local, static_cast<double>(st.cross_slots) / n_local,
+                  static_cast<double>(st.wall_pairs) / n_local,
                   2.0 * static_cast<double>(dg.contacts) / n + static_cast<double>(dg.wall_contacts) / n,
                   st.builds - builds0, st.refreshes - partial0, st.wall_builds - wall_builds0));
   if (state && o.every <= 0) say(state(sim));
