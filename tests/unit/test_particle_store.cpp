@@ -212,5 +212,30 @@ TEST(ParticleStore, UnorderedIdsAreCheckedAfterCompaction) {
   EXPECT_THROW(ps.add(make(1e-3, 0.1, 11)), InputError);
 }
 
+// A written state's ids come in the order of its spatial sort, so every id is checked against
+// the ids known: dense ids (1..n, as rubble numbers them) in a bitmap of n bits, which the
+// store's bytes count. 44 bytes a particle in a hash set were a tenth of the 1M bed's 400-byte
+// budget (issue 11, item 5). Ids far apart still work, in a hash set.
+TEST(ParticleStore, KnownIdsCostABitEachAndFarIdsStillWork) {
+  constexpr ParticleId n = 100000;
+  ParticleStore up, down;
+  for (ParticleId k = 1; k <= n; ++k) {
+    up.add(make(1e-3, 0.1, k));         // ascending: nothing to check
+    down.add(make(1e-3, 0.1, n + 1 - k)); // descending: each id checked
+  }
+  // the bitmap: n / 8 bytes and a word
+  EXPECT_LE(down.bytes() - up.bytes(), n / 8 + 8);
+  EXPECT_GE(down.bytes() - up.bytes(), n / 8);
+  EXPECT_THROW(down.add(make(1e-3, 0.1, 777)), InputError);
+  EXPECT_THROW(down.add(make(1e-3, 0.1, n)), InputError);
+  // an id far beyond the others turns the bitmap into a hash set; every check still holds
+  down.add(make(1e-3, 0.1, 1'000'000'000'000'000ull));
+  EXPECT_THROW(down.add(make(1e-3, 0.1, 1'000'000'000'000'000ull)), InputError);
+  EXPECT_THROW(down.add(make(1e-3, 0.1, 42)), InputError);
+  EXPECT_NO_THROW(down.add(make(1e-3, 0.1, n + 5)));
+  EXPECT_THROW(down.add(make(1e-3, 0.1, n + 5)), InputError);
+  EXPECT_EQ(down.size(), n + 2);
+}
+
 } // namespace
 } // namespace rubble

@@ -22,6 +22,52 @@ template <class T> void apply_perm(std::vector<T>& a, std::span<const Index> per
 }
 } // namespace
 
+namespace {
+/// A bitmap of ids below next: at most this many bytes a particle (and 1 MB for small stores).
+bool ids_dense(ParticleId next, std::size_t n) { return next / 8 <= 8 * n + (std::size_t{1} << 20); }
+} // namespace
+
+void ParticleStore::know_ids() {
+  forget_ids();
+  ids_known_ = true;
+  ids_sparse_ = !ids_dense(next_id_, id_.size());
+  if (ids_sparse_) {
+    known_ids_.insert(id_.begin(), id_.end());
+    return;
+  }
+  known_bits_.assign(next_id_ / 64 + 1, 0);
+  for (const ParticleId id : id_) known_bits_[id / 64] |= std::uint64_t{1} << (id % 64);
+}
+
+bool ParticleStore::id_known(ParticleId pid) const {
+  if (ids_sparse_) return known_ids_.contains(pid);
+  return pid / 64 < known_bits_.size() && ((known_bits_[pid / 64] >> (pid % 64)) & 1) != 0;
+}
+
+void ParticleStore::note_id(ParticleId pid) {
+  if (!ids_known_) return;
+  if (ids_sparse_) {
+    known_ids_.insert(pid);
+    return;
+  }
+  if (pid / 64 >= known_bits_.size()) {
+    if (!ids_dense(pid + 1, id_.size())) { // an id far beyond the others: a hash set from now on
+      ids_sparse_ = true;
+      std::vector<std::uint64_t>().swap(known_bits_);
+      known_ids_.insert(id_.begin(), id_.end());
+      return;
+    }
+    known_bits_.resize(std::max(pid / 64 + 1, 2 * known_bits_.size()), 0);
+  }
+  known_bits_[pid / 64] |= std::uint64_t{1} << (pid % 64);
+}
+
+void ParticleStore::forget_ids() {
+  ids_known_ = ids_sparse_ = false;
+  std::vector<std::uint64_t>().swap(known_bits_);
+  std::unordered_set<ParticleId>().swap(known_ids_);
+}
+
 Index ParticleStore::add(const ParticleInit& p) {
   const ParticleId pid = p.id == 0 ? next_id_ : p.id;
   if (!(std::isfinite(p.radius) && p.radius > 0))
@@ -32,12 +78,8 @@ Index ParticleStore::add(const ParticleInit& p) {
     throw InputError(fmt::format("particle {}: non-finite position or velocity", pid));
   if (pid < next_id_ && p.id != 0) {
     // ids given explicitly must be unique: below next_id_ one may be taken already
-    if (!ids_known_) {
-      known_ids_.clear();
-      known_ids_.insert(id_.begin(), id_.end());
-      ids_known_ = true;
-    }
-    if (known_ids_.contains(pid)) throw InputError(fmt::format("particle id {} used twice", pid));
+    if (!ids_known_) know_ids();
+    if (id_known(pid)) throw InputError(fmt::format("particle id {} used twice", pid));
   }
   const double m = p.density * (4.0 / 3.0) * std::numbers::pi * p.radius * p.radius * p.radius;
   x_.push_back(p.position);
@@ -51,7 +93,7 @@ Index ParticleStore::add(const ParticleInit& p) {
   inv_i_.push_back(1.0 / (0.4 * m * p.radius * p.radius));
   mat_.push_back(p.material);
   id_.push_back(pid);
-  if (ids_known_) known_ids_.insert(pid);
+  note_id(pid);
   removed_.push_back(0);
   for (std::size_t k = 0; k < state_.size(); ++k) state_[k].push_back(state_fill_[k]);
   for (auto& s : id_state_) s.push_back(0);
@@ -101,7 +143,7 @@ std::size_t ParticleStore::compact() {
 }
 
 void ParticleStore::permute(std::span<const Index> perm) {
-  ids_known_ = false; // a permutation may drop particles (compact)
+  forget_ids(); // a permutation may drop particles (compact)
   std::vector<Vec3> tv;
   std::vector<double> td;
   apply_perm(x_, perm, tv);
@@ -173,7 +215,7 @@ Index ParticleStore::unpack(std::span<const std::byte> in, std::size_t& offset) 
   mat_.push_back(get_bytes<MaterialId>(in, offset));
   const auto pid = get_bytes<ParticleId>(in, offset);
   id_.push_back(pid);
-  if (ids_known_) known_ids_.insert(pid);
+  note_id(pid);
   removed_.push_back(0);
   for (auto& s : state_) s.push_back(get_bytes<double>(in, offset));
   for (auto& s : id_state_) s.push_back(get_bytes<ParticleId>(in, offset));
@@ -216,7 +258,7 @@ template <class Archive> void ParticleStore::serialize(Archive& ar) {
   ar.vec(inv_i_);
   ar.vec(mat_);
   ar.vec(id_);
-  if constexpr (Archive::reading) ids_known_ = false;
+  if constexpr (Archive::reading) forget_ids();
   ar.vec(removed_);
   const std::size_t n = id_.size();
   if constexpr (Archive::reading)
@@ -272,6 +314,9 @@ std::size_t ParticleStore::bytes() const {
                   removed_.capacity();
   for (const auto& s : state_) b += s.capacity() * sizeof(double);
   for (const auto& s : id_state_) b += s.capacity() * sizeof(ParticleId);
+  // the known ids: a hash set's node holds the id and a pointer, its buckets a pointer each
+  b += known_bits_.capacity() * sizeof(std::uint64_t) +
+       known_ids_.size() * (sizeof(ParticleId) + sizeof(void*)) + known_ids_.bucket_count() * sizeof(void*);
   return b;
 }
 

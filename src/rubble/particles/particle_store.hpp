@@ -120,10 +120,18 @@ private:
   ParticleId next_id_ = 1;
   /// The ids in the store, kept once an explicit id below next_id_ had to be checked (a file
   /// whose ids are not ascending, as a written state after a spatial sort): each such check is
-  /// then a lookup, not a pass over every id (a 1M-particle file took minutes to load).
-  /// Anything that drops or replaces ids clears it (`ids_known_` false).
+  /// then a lookup, not a pass over every id (a 1M-particle file took minutes to load). A
+  /// bitmap over [0, next_id_) while it takes at most 8 bytes a particle (ids counted from 1,
+  /// as rubble numbers them), else a hash set (sparse ids): a hash set of a 1M-particle file's
+  /// ids held 44 bytes a particle for the whole run, a tenth of item 5's 400. Anything that
+  /// drops or replaces ids frees it (forget_ids).
+  std::vector<std::uint64_t> known_bits_;
   std::unordered_set<ParticleId> known_ids_;
-  bool ids_known_ = false;
+  bool ids_known_ = false, ids_sparse_ = false;
+  void know_ids();                          ///< the store's ids, as above
+  [[nodiscard]] bool id_known(ParticleId pid) const;
+  void note_id(ParticleId pid);             ///< pid added (the store's last id)
+  void forget_ids();
   std::size_t n_removed_ = 0;
 };
 
