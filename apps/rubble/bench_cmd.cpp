@@ -179,8 +179,8 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
     const auto [tp, tw] = sim.time_force_parts(kReps);
     say(fmt::format("# phases per step{}: {}; {}; {}; {} [pairs {:.3f} ms, walls {:.3f} ms alone]; {}; {}; {}\n",
                     sim.distributed() ? " (rank 0)" : "", cell("drift", ph.drift), cell("parts", ph.parts),
-                    cell("lists", ph.lists), cell("forces", ph.forces), 1e3 * tp / kReps, 1e3 * tw / kReps,
-                    cell("gather+kick", ph.gather), cell("reductions+parts", ph.finish), cell("hook", ph.hook)));
+                    cell("lists", ph.lists), cell("forces+kick", ph.forces), 1e3 * tp / kReps, 1e3 * tw / kReps,
+                    cell("after", ph.gather), cell("reductions+parts", ph.finish), cell("hook", ph.hook)));
   }
   say(fmt::format("# memory: {:.0f} bytes/particle in arrays ({:.0f} particles, {:.0f} lists), peak RSS {:.1f} MiB "
                   "({:.0f} bytes/particle above start-up)\n",

@@ -230,8 +230,8 @@ public:
     double drift = 0;  ///< first half kick and drift, with the displacement check
     double parts = 0;  ///< machine parts moved (and hinges drifted)
     double lists = 0;  ///< list builds and updates, wall-list rebuilds
-    double forces = 0; ///< the force loop: pairs and walls
-    double gather = 0; ///< cross-chunk sums and the second half kick
+    double forces = 0; ///< the force loop: pairs and walls, and the chunk kick (cross-chunk sums, second half kick, run()'s fused drift)
+    double gather = 0; ///< after the force loop: the fused drift's displacements reduced
     double finish = 0; ///< part forces, hinges, drive work, wear, the audit's sums
     double hook = 0;   ///< the step hook (breakage) and the list update it causes
     std::size_t steps = 0;
