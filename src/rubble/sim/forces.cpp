@@ -392,7 +392,10 @@ template <class Law, bool Energy, bool Exact>
 
 /// Listed pairs that do not touch, gathered beside the tile's: their histories are reset and
 /// their cross slots cleared in a loop of their own, whose branches (a spring already zero, a
-/// partner in this chunk) are nearly always taken the same way.
+/// partner in this chunk) are nearly always taken the same way. It runs once a tile (flush) or
+/// when the list is full, not after each particle: a loop of a few iterations per particle
+/// exits at a different count each time. The tile never reads an apart pair's spring or slot,
+/// and the chunk kick reads the slots once the chunk is done, after its last flush.
 struct ApartPairs {
   static constexpr int kCap = 64;
   ListOffset k[kCap + 1], slot[kCap + 1];
@@ -492,7 +495,6 @@ template <class Law, bool Energy>
   slot = sl;
   t.n = tn;
   a.n = an;
-  clear_apart<Law, Energy>(pairs, cross, step, a);
   return done;
 }
 
@@ -642,6 +644,9 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
     // in the order of the one-contact loop
     Collected<Exact> acc; // of the particle whose results are being applied
     auto flush = [&] {
+      // the apart pairs gathered since the last flush (a loop per particle exited at a
+      // different count each time: a mispredicted branch per particle)
+      clear_apart<Law, Energy>(pairs, cross, step, apart);
       if (t.n > 0) {
         eval(bodies, pairs, table, step, young, t);
         if constexpr (Exact) fix_tile(t, Energy, kImplicitRoll, flags.audit);
