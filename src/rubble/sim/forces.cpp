@@ -195,6 +195,7 @@ struct alignas(64) PairTile {
   // inputs: the pair and its list entry
   // (one entry more: the first pass writes every listed pair before it knows whether it stays)
   Index ii[kTile + 1], jj[kTile + 1];
+  int lq[kTile + 1]; ///< the lane's particle: its index in pi below
   ListOffset kk[kTile + 1];
   // outputs of the law, one lane each (structure of arrays, so the lanes are vectors)
   double fx[kTile], fy[kTile], fz[kTile];    ///< force on i
@@ -444,6 +445,7 @@ template <class Law, bool Energy>
   ListOffset kl = k;
   Index sl = slot;
   int tn = t.n, an = a.n;
+  const int q = t.np; // i's index in the tile's particles
   for (const ListOffset k1 = pairs.begin[i + 1]; kl < k1; ++kl) {
     const Index j = pairs.partner[kl];
     // the partner 16 pairs on: its position and radius, which a large bed has to bring from
@@ -467,6 +469,7 @@ template <class Law, bool Energy>
     const ListOffset my_slot = cross_chunk ? sl : PairTile::kInChunk;
     sl += cross_chunk ? 1 : 0;
     t.ii[tn] = i;
+    t.lq[tn] = q;
     t.jj[tn] = j;
     t.kk[tn] = kl;
     t.slot[tn] = my_slot;
@@ -584,6 +587,15 @@ template <class Law, bool Energy, bool Exact>
   }
 }
 
+/// A finished particle's sums added to the arrays.
+template <bool Exact, bool Energy, bool Roll>
+[[gnu::always_inline]] inline void add_sums(const Results out, Index i, const Collected<Exact>& acc) {
+  out.force<Exact>(i) += acc.f;
+  out.torque<Exact>(i) += acc.t;
+  if constexpr (Energy) out.strain_of<Exact>(i) += acc.strain;
+  if constexpr (Roll) out.roll_of<Exact>(i) += acc.roll;
+}
+
 /// The loop over fixed chunks of particles (dynamic schedule; the results do not depend on
 /// which thread takes which chunk).
 template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext& c) {
@@ -643,6 +655,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
     // runs over it, and its results, then each finished particle's walls and sums, are applied
     // in the order of the one-contact loop
     Collected<Exact> acc; // of the particle whose results are being applied
+    Collected<Exact> accq[kTile]; // the same for each particle of a tile
     auto flush = [&] {
       // the apart pairs gathered since the last flush (a loop per particle exited at a
       // different count each time: a mispredicted branch per particle)
@@ -651,20 +664,49 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
         eval(bodies, pairs, table, step, young, t);
         if constexpr (Exact) fix_tile(t, Energy, kImplicitRoll, flags.audit);
       }
-      int l = 0;
-      for (int q = 0; q < t.np; ++q) {
-        // a pair stored at a ghost (MPI) is in its own rank's audit
-        const bool audit_on = flags.audit && t.pi[q] < owned;
-        for (; l < t.pend[q]; ++l) apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, audit_on, audit, acc);
-        if (!t.pdone[q]) continue;
-        const Index i = t.pi[q];
-        if (flags.walls)
-          wall_contacts<Law, Energy, Exact>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
-        out.force<Exact>(i) += acc.f;
-        out.torque<Exact>(i) += acc.t;
-        if constexpr (Energy) out.strain_of<Exact>(i) += acc.strain;
-        if constexpr (kImplicitRoll) out.roll_of<Exact>(i) += acc.roll;
-        acc = Collected<Exact>{};
+      // Each particle's sums take its lanes in order, then its walls. Its sums can be added to
+      // the arrays after every lane of the tile is applied, unless a lane's partner is one of the
+      // tile's particles listed before that lane's own (a coarse level's lump and its smaller
+      // partners): the partner's sums would then take the lane after its own. Without that
+      // case the lanes go in one loop of the tile's length, each into its particle's
+      // accumulator; a loop per particle exited at a different count each time.
+      bool lanes_first = true;
+      for (int l = 0; l < t.n; ++l) lanes_first &= !(t.jj[l] < t.ii[l] && t.jj[l] >= t.pi[0]);
+      if (lanes_first) {
+        accq[0] = acc; // the first particle's list may have begun in the last tile
+        for (int q = 1; q < t.np; ++q) accq[q] = Collected<Exact>{};
+        for (int l = 0; l < t.n; ++l)
+          apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, false, audit, accq[t.lq[l]]);
+        int l = 0;
+        for (int q = 0; q < t.np; ++q) {
+          // a pair stored at a ghost (MPI) is in its own rank's audit; the lanes' shares, then
+          // the walls', as in the other order
+          if (flags.audit && t.pi[q] < owned)
+            for (; l < t.pend[q]; ++l) {
+              if constexpr (Exact) *audit += fixed_at(t, kFixAudit, l);
+              else *audit += t.audit[l];
+            }
+          l = t.pend[q];
+          if (!t.pdone[q]) continue;
+          const Index i = t.pi[q];
+          if (flags.walls)
+            wall_contacts<Law, Energy, Exact>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, accq[q]);
+          add_sums<Exact, Energy, kImplicitRoll>(out, i, accq[q]);
+        }
+        acc = t.np > 0 && !t.pdone[t.np - 1] ? accq[t.np - 1] : Collected<Exact>{};
+      } else {
+        int l = 0;
+        for (int q = 0; q < t.np; ++q) {
+          // a pair stored at a ghost (MPI) is in its own rank's audit
+          const bool audit_on = flags.audit && t.pi[q] < owned;
+          for (; l < t.pend[q]; ++l) apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, audit_on, audit, acc);
+          if (!t.pdone[q]) continue;
+          const Index i = t.pi[q];
+          if (flags.walls)
+            wall_contacts<Law, Energy, Exact>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
+          add_sums<Exact, Energy, kImplicitRoll>(out, i, acc);
+          acc = Collected<Exact>{};
+        }
       }
       t.n = t.np = 0;
     };
