@@ -427,26 +427,61 @@ template <class Law, bool Energy>
   a.n = 0;
 }
 
-/// Particle i's listed pairs, first pass: the overlap test on positions and radii alone
-/// (velocities, mass and material of j are loaded only for a contact, about half of the listed
-/// pairs). Each pair is written both to the tile and to the apart list, and only the count of
-/// the one it belongs to moves on: a branch on the test would be mispredicted at about every
-/// second pair. [first, end) is i's chunk. Returns false when the tile filled before i's list
-/// ended: `k` then says where to go on after the tile has been evaluated.
-template <class Law, bool Energy>
-[[gnu::always_inline]] inline bool gather_pairs(const Bodies bodies, const PairList pairs, const CrossSlots cross,
-                                                const LawStep step, Index i, Index first, Index end, ListOffset& k,
-                                                Index& slot, PairTile& t, ApartPairs& a, FixedSums* xs) {
-  const Vec3 xi = bodies.x[i];
-  const double ri = bodies.r[i];
-  bool done = true;
-  // the counters in registers: stored through the references, every one of them would be read
-  // back at the next pair (the tile's stores may alias them), a chain through memory
-  ListOffset kl = k;
+/// The first pass over a chunk's listed pairs, [first, end)'s entries in one walk, their owner
+/// followed without a branch: a loop over each particle's entries exited at a different count
+/// each time, a mispredicted branch a particle (bed_200k and the drum 5-6 % faster without it).
+/// Each entry's overlap test is on positions and radii alone (velocities, mass and material of
+/// j are loaded only for a contact, about half of the listed pairs). Each pair is written both
+/// to the tile and to the apart list, and only the count of the one it belongs to moves on: a
+/// branch on the test would be mispredicted at about every second pair. The tile's particles
+/// are recorded when a list ends (done) and when the tile fills in the middle of one (not
+/// done); a particle without pairs, which a half list has often, by a loop rarely entered.
+template <class Law, bool Energy, class Flush>
+[[gnu::always_inline]] inline void walk_chunk(const Bodies bodies, const PairList pairs, const CrossSlots cross,
+                                              const LawStep step, Index first, Index end, Index slot, PairTile& t,
+                                              ApartPairs& a, FixedSums* xs, Flush& flush) {
+  ListOffset kl = pairs.begin[first];
+  const ListOffset k_end = pairs.begin[end];
+  Index i = first;
+  ListOffset next = pairs.begin[i + 1]; // where i's entries end
   Index sl = slot;
-  int tn = t.n, an = a.n;
-  const int q = t.np; // i's index in the tile's particles
-  for (const ListOffset k1 = pairs.begin[i + 1]; kl < k1; ++kl) {
+  // the counters in registers: stored through the tile, every one of them would be read back
+  // at the next pair (the tile's stores may alias them), a chain through memory; flush() reads
+  // and resets them in the tile
+  int tn = t.n, an = a.n, np = t.np;
+  auto sync_flush = [&] {
+    t.n = tn;
+    t.np = np;
+    a.n = an;
+    flush();
+    tn = t.n;
+    np = t.np;
+    an = a.n;
+  };
+  auto record = [&](bool done) {
+    t.pi[np] = i;
+    t.pend[np] = tn;
+    t.pdone[np] = done;
+    ++np;
+    if (np == kTile) sync_flush();
+  };
+  for (; kl < k_end; ++kl) {
+    // the owner: i's list ended at kl (written whether it did or not; counted when it did)
+    const int ended = kl >= next ? 1 : 0;
+    t.pi[np] = i;
+    t.pend[np] = tn;
+    t.pdone[np] = true;
+    np += ended;
+    i += static_cast<Index>(ended);
+    next = pairs.begin[i + 1];
+    if (np == kTile) sync_flush();
+    while (kl >= next) { // particles without pairs
+      record(true);
+      ++i;
+      next = pairs.begin[i + 1];
+    }
+    const Vec3 xi = bodies.x[i];
+    const double ri = bodies.r[i];
     const Index j = pairs.partner[kl];
     // the partner 16 pairs on: its position and radius, which a large bed has to bring from
     // memory (after the Morton sort a partner above or below lies far away in index)
@@ -469,7 +504,7 @@ template <class Law, bool Energy>
     const ListOffset my_slot = cross_chunk ? sl : PairTile::kInChunk;
     sl += cross_chunk ? 1 : 0;
     t.ii[tn] = i;
-    t.lq[tn] = q;
+    t.lq[tn] = np;
     t.jj[tn] = j;
     t.kk[tn] = kl;
     t.slot[tn] = my_slot;
@@ -488,17 +523,14 @@ template <class Law, bool Energy>
       clear_apart<Law, Energy>(pairs, cross, step, a);
       an = 0;
     }
-    if (tn == kTile) {
-      ++kl;
-      done = kl == k1;
-      break;
-    }
+    if (tn == kTile) record(false); // the tile is full in the middle of i's list
+    if (tn == kTile) sync_flush();
   }
-  k = kl;
-  slot = sl;
+  // the last particle with pairs, and those after it without
+  for (; i < end; ++i) record(true);
   t.n = tn;
+  t.np = np;
   a.n = an;
-  return done;
 }
 
 /// Particle i's contacts with the walls of its list; `chunk` is its chunk's index.
@@ -710,19 +742,16 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       }
       t.n = t.np = 0;
     };
-    for (Index i = first; i < end; ++i) {
-      ListOffset k = pairs.begin[i];
-      for (;;) {
-        const bool done = !flags.pairs || gather_pairs<Law, Energy>(bodies, pairs, cross, step, i, first, end, k, slot, t, apart,
-                                                                       Exact ? out.xs : nullptr);
+    if (flags.pairs)
+      walk_chunk<Law, Energy>(bodies, pairs, cross, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush);
+    else
+      for (Index i = first; i < end; ++i) { // walls alone (phase timing)
         const int q = t.np++;
         t.pi[q] = i;
         t.pend[q] = t.n;
-        t.pdone[q] = done;
-        if (t.n == kTile || t.np == kTile) flush();
-        if (done) break;
+        t.pdone[q] = true;
+        if (t.np == kTile) flush();
       }
-    }
     flush();
     if (flags.audit) {
       if constexpr (Exact) obs.xaudit_chunk[chunk] = audit_sum;
