@@ -216,26 +216,33 @@ std::uint64_t bucket_of(const Grid& g, Index L, Vec3 p) {
                               l.mask);
 }
 
+/// A stable counting sort: item q (key[q] < nkeys; NeighborList::kNone leaves it out) goes to
+/// items[start[key[q]] .. start[key[q] + 1]) as value(q), in ascending q.
+template <class Value>
+void counting_sort(std::span<const Index> key, std::size_t nkeys, Value value, std::vector<Index>& start,
+                   std::vector<Index>& items) {
+  start.assign(nkeys + 1, 0);
+  for (const Index k : key)
+    if (k != NeighborList::kNone) start[k + 1]++;
+  for (std::size_t b = 0; b < nkeys; ++b) start[b + 1] += start[b];
+  items.resize(start[nkeys]);
+  std::vector<Index> fill(start.begin(), start.end() - 1);
+  for (std::size_t q = 0; q < key.size(); ++q)
+    if (key[q] != NeighborList::kNone) items[fill[key[q]]++] = value(q);
+}
+
 /// Counting sort by bucket of the particles item(0) .. item(count - 1) (kNone: skipped) at
 /// positions x: the particles of bucket b are items[start[b] .. start[b + 1]), in the order given.
 template <class Item>
 void bucket_sort(const Grid& g, const Vec3* x, const std::vector<Index>& level_of, std::size_t count, Item item,
                  std::vector<Index>& start, std::vector<Index>& items) {
-  std::vector<std::uint32_t> bucket(count);
-  if (g.nbuckets >= 0xffffffffull) throw std::runtime_error("too many grid buckets");
-  start.assign(g.nbuckets + 1, 0);
+  if (g.nbuckets >= NeighborList::kNone) throw std::runtime_error("too many grid buckets");
+  std::vector<Index> bucket(count);
   for (std::size_t q = 0; q < count; ++q) {
     const Index i = item(q);
-    if (i == NeighborList::kNone) continue;
-    const std::uint64_t b = bucket_of(g, level_of[i], x[i]);
-    bucket[q] = static_cast<std::uint32_t>(b);
-    start[b + 1]++;
+    bucket[q] = i == NeighborList::kNone ? NeighborList::kNone : static_cast<Index>(bucket_of(g, level_of[i], x[i]));
   }
-  for (std::size_t b = 0; b < g.nbuckets; ++b) start[b + 1] += start[b];
-  items.resize(start[g.nbuckets]);
-  std::vector<Index> fill(start.begin(), start.end() - 1);
-  for (std::size_t q = 0; q < count; ++q)
-    if (const Index i = item(q); i != NeighborList::kNone) items[fill[bucket[q]]++] = i;
+  counting_sort(bucket, g.nbuckets, item, start, items);
 }
 
 /// The particles [0, n) but the removed ones sorted by bucket (bucket_sort).
@@ -555,9 +562,6 @@ void NeighborList::build_cross_slots() {
   cross_t_.assign(nslots, Vec3{});
   cross_e_.assign(cfg_.strain_energy ? nslots : 0, 0.0);
   cross_r_.assign(cfg_.rolling_magnitude ? nslots : 0, 0.0);
-  // gather lists: for each target particle, its slots in ascending slot order
-  gather_begin_.assign(n + 1, 0);
-  gather_slot_.resize(nslots);
   std::vector<Index> target(nslots);
   // the last chunk that reads or writes each chunk's particles: the chunk itself, or one whose
   // pairs reach into it (their partners' state is read, their reactions go to its cross slots)
@@ -570,23 +574,16 @@ void NeighborList::build_cross_slots() {
       const Index j = partner_[k];
       if (j < a || j >= b) {
         target[s++] = j;
-        gather_begin_[j + 1]++;
         Index& u = last_user[j / ch];
         u = std::max(u, static_cast<Index>(c));
       }
     }
   }
-  for (std::size_t i = 0; i < n; ++i) gather_begin_[i + 1] += gather_begin_[i];
-  std::vector<Index> fill(gather_begin_.begin(), gather_begin_.end() - 1);
-  for (std::size_t s = 0; s < nslots; ++s) gather_slot_[fill[target[s]]++] = static_cast<Index>(s);
-  // chunks by the chunk after whose end they are free (a counting sort, chunks ascending
-  // within each)
-  release_begin_.assign(nc + 1, 0);
-  for (std::size_t c = 0; c < nc; ++c) release_begin_[last_user[c] + 1]++;
-  for (std::size_t c = 0; c < nc; ++c) release_begin_[c + 1] += release_begin_[c];
-  release_order_.resize(nc);
-  std::vector<Index> at(release_begin_.begin(), release_begin_.end() - 1);
-  for (std::size_t c = 0; c < nc; ++c) release_order_[at[last_user[c]]++] = static_cast<Index>(c);
+  // gather lists: for each target particle, its slots in ascending slot order
+  auto self = [](std::size_t q) { return static_cast<Index>(q); };
+  counting_sort(target, n, self, gather_begin_, gather_slot_);
+  // chunks by the chunk after whose end they are free, ascending within each
+  counting_sort(last_user, nc, self, release_begin_, release_order_);
 }
 
 Index NeighborList::level_of_radius(double r) const { return level_for(r, grid_.rmin, grid_.nlev); }
@@ -1019,7 +1016,8 @@ std::size_t NeighborList::bytes() const {
   std::size_t b = vb(begin_) + vb(partner_) + vb(shear_) + vb(roll_) + vb(wbegin_) + vb(welem_) + vb(wid_) +
                   vb(wshear_) + vb(wroll_) + vb(old_begin_) + vb(old_partner_) + vb(old_shear_) +
                   vb(old_roll_) + vb(old_wbegin_) + vb(old_welem_) + vb(old_wid_) + vb(old_wshear_) +
-                  vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_slot_) + vb(release_begin_) + vb(release_order_) +
+                  vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_slot_) +
+                  vb(release_begin_) + vb(release_order_) +
                   vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_) + vb(inserted_) + vb(aux_start_) + vb(aux_items_);
   for (const auto& v : block_partners_) b += vb(v);
   for (const auto& v : block_walls_) b += vb(v);

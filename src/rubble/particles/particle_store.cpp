@@ -20,9 +20,7 @@ template <class T> void apply_perm(std::vector<T>& a, std::span<const Index> per
   for (std::size_t k = 0; k < perm.size(); ++k) tmp[k] = a[perm[k]];
   a.swap(tmp);
 }
-} // namespace
 
-namespace {
 /// A bitmap of ids below next: at most this many bytes a particle (and 1 MB for small stores).
 bool ids_dense(ParticleId next, std::size_t n) { return next / 8 <= 8 * n + (std::size_t{1} << 20); }
 } // namespace

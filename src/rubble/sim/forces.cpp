@@ -339,11 +339,10 @@ template <class Law, bool Energy> EvalTile eval_tile_for(bool advance, bool youn
 }
 
 /// Adds lane l's results to i's sums and to j (or j's cross slot), as the one-contact loop
-/// did at the contact, and writes the springs back.
+/// did at the contact, and writes the springs back (its audit share: the caller, in the particles' order).
 template <class Law, bool Energy, bool Exact>
 [[gnu::always_inline]] inline void apply_lane(const PairTile& t, int l, const PairList pairs, const CrossSlots cross,
-                                              const Results out, const LawStep step, const bool audit_on,
-                                              typename Collected<Exact>::S* audit, Collected<Exact>& acc) {
+                                              const Results out, const LawStep step, Collected<Exact>& acc) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   constexpr bool kRollHistory = Law::rolling::has_history;
   const Vec3 f{t.fx[l], t.fy[l], t.fz[l]}, tj{t.tjx[l], t.tjy[l], t.tjz[l]};
@@ -364,7 +363,6 @@ template <class Law, bool Energy, bool Exact>
   const Index j = t.jj[l];
   if constexpr (Exact) { // the tile's results in fixed point already (fix_tile)
     const FixedVec3 xf = fixed3_at(t, kFixF, l);
-    if (audit_on) *audit += fixed_at(t, kFixAudit, l);
     acc.f += xf;
     acc.t += fixed3_at(t, kFixTi, l);
     if constexpr (kImplicitRoll) acc.roll += fixed_at(t, kFixRi, l);
@@ -377,7 +375,6 @@ template <class Law, bool Energy, bool Exact>
       if constexpr (kImplicitRoll) sj.roll += fixed_at(t, kFixRj, l);
     }
   } else {
-    if (audit_on) *audit += t.audit[l];
     acc.f += f;
     acc.t += Vec3{t.tix[l], t.tiy[l], t.tiz[l]};
     if constexpr (kImplicitRoll) acc.roll += t.roll_i[l];
@@ -439,9 +436,9 @@ template <class Law, bool Energy>
 template <class Law, bool Energy, class Flush>
 [[gnu::always_inline]] inline void walk_chunk(const Bodies bodies, const PairList pairs, const CrossSlots cross,
                                               const LawStep step, Index first, Index end, Index slot, PairTile& t,
-                                              ApartPairs& a, FixedSums* xs, Flush& flush) {
+                                              ApartPairs& a, FixedSums* xs, Flush& flush, bool pairs_on) {
   ListOffset kl = pairs.begin[first];
-  const ListOffset k_end = pairs.begin[end];
+  const ListOffset k_end = pairs_on ? pairs.begin[end] : kl; // walls alone (phase timing): no entry
   Index i = first;
   ListOffset next = pairs.begin[i + 1]; // where i's entries end
   Index sl = slot;
@@ -458,23 +455,20 @@ template <class Law, bool Energy, class Flush>
     np = t.np;
     an = a.n;
   };
-  auto record = [&](bool done) {
+  // particle i's record in the tile, counted `counted` times (0 or 1)
+  auto record = [&](bool done, int counted = 1) {
     t.pi[np] = i;
     t.pend[np] = tn;
     t.pdone[np] = done;
-    ++np;
+    np += counted;
     if (np == kTile) sync_flush();
   };
   for (; kl < k_end; ++kl) {
-    // the owner: i's list ended at kl (written whether it did or not; counted when it did)
+    // the owner: i's list ended at kl (recorded whether it did or not; counted when it did)
     const int ended = kl >= next ? 1 : 0;
-    t.pi[np] = i;
-    t.pend[np] = tn;
-    t.pdone[np] = true;
-    np += ended;
+    record(true, ended);
     i += static_cast<Index>(ended);
     next = pairs.begin[i + 1];
-    if (np == kTile) sync_flush();
     while (kl >= next) { // particles without pairs
       record(true);
       ++i;
@@ -523,8 +517,10 @@ template <class Law, bool Energy, class Flush>
       clear_apart<Law, Energy>(pairs, cross, step, a);
       an = 0;
     }
-    if (tn == kTile) record(false); // the tile is full in the middle of i's list
-    if (tn == kTile) sync_flush();
+    if (tn == kTile) { // the tile is full in the middle of i's list
+      record(false);
+      if (tn == kTile) sync_flush(); // (record flushed already when the particles filled too)
+    }
   }
   // the last particle with pairs, and those after it without
   for (; i < end; ++i) record(true);
@@ -704,54 +700,33 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       // accumulator; a loop per particle exited at a different count each time.
       bool lanes_first = true;
       for (int l = 0; l < t.n; ++l) lanes_first &= !(t.jj[l] < t.ii[l] && t.jj[l] >= t.pi[0]);
-      if (lanes_first) {
-        accq[0] = acc; // the first particle's list may have begun in the last tile
-        for (int q = 1; q < t.np; ++q) accq[q] = Collected<Exact>{};
-        for (int l = 0; l < t.n; ++l)
-          apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, false, audit, accq[t.lq[l]]);
-        int l = 0;
-        for (int q = 0; q < t.np; ++q) {
-          // a pair stored at a ghost (MPI) is in its own rank's audit; the lanes' shares, then
-          // the walls', as in the other order
-          if (flags.audit && t.pi[q] < owned)
-            for (; l < t.pend[q]; ++l) {
-              if constexpr (Exact) *audit += fixed_at(t, kFixAudit, l);
-              else *audit += t.audit[l];
-            }
-          l = t.pend[q];
-          if (!t.pdone[q]) continue;
-          const Index i = t.pi[q];
-          if (flags.walls)
-            wall_contacts<Law, Energy, Exact>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, accq[q]);
-          add_sums<Exact, Energy, kImplicitRoll>(out, i, accq[q]);
-        }
-        acc = t.np > 0 && !t.pdone[t.np - 1] ? accq[t.np - 1] : Collected<Exact>{};
-      } else {
-        int l = 0;
-        for (int q = 0; q < t.np; ++q) {
-          // a pair stored at a ghost (MPI) is in its own rank's audit
-          const bool audit_on = flags.audit && t.pi[q] < owned;
-          for (; l < t.pend[q]; ++l) apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, audit_on, audit, acc);
-          if (!t.pdone[q]) continue;
-          const Index i = t.pi[q];
-          if (flags.walls)
-            wall_contacts<Law, Energy, Exact>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, acc);
-          add_sums<Exact, Energy, kImplicitRoll>(out, i, acc);
-          acc = Collected<Exact>{};
-        }
+      accq[0] = acc; // the first particle's list may have begun in the last tile
+      for (int q = 1; q < t.np; ++q) accq[q] = Collected<Exact>{};
+      if (lanes_first)
+        for (int l = 0; l < t.n; ++l) apply_lane<Law, Energy, Exact>(t, l, pairs, cross, out, step, accq[t.lq[l]]);
+      int l = 0;
+      for (int q = 0; q < t.np; ++q) {
+        if (!lanes_first)
+          for (int k = l; k < t.pend[q]; ++k) apply_lane<Law, Energy, Exact>(t, k, pairs, cross, out, step, accq[q]);
+        // the audit: the lanes' shares, then the walls' (a pair stored at a ghost, MPI, is in its
+        // own rank's audit)
+        if (flags.audit && t.pi[q] < owned)
+          for (int k = l; k < t.pend[q]; ++k) {
+            if constexpr (Exact) *audit += fixed_at(t, kFixAudit, k);
+            else *audit += t.audit[k];
+          }
+        l = t.pend[q];
+        if (!t.pdone[q]) continue;
+        const Index i = t.pi[q];
+        if (flags.walls)
+          wall_contacts<Law, Energy, Exact>(bodies, walls, table, parts, obs, step, young, flags, chunk, audit, i, accq[q]);
+        add_sums<Exact, Energy, kImplicitRoll>(out, i, accq[q]);
       }
+      acc = t.np > 0 && !t.pdone[t.np - 1] ? accq[t.np - 1] : Collected<Exact>{};
       t.n = t.np = 0;
     };
-    if (flags.pairs)
-      walk_chunk<Law, Energy>(bodies, pairs, cross, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush);
-    else
-      for (Index i = first; i < end; ++i) { // walls alone (phase timing)
-        const int q = t.np++;
-        t.pi[q] = i;
-        t.pend[q] = t.n;
-        t.pdone[q] = true;
-        if (t.np == kTile) flush();
-      }
+    walk_chunk<Law, Energy>(bodies, pairs, cross, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush,
+                            flags.pairs);
     flush();
     if (flags.audit) {
       if constexpr (Exact) obs.xaudit_chunk[chunk] = audit_sum;

@@ -452,8 +452,8 @@ bool Simulation::refresh_moved_lists() {
   // particles renewed since the last build exceed half of all: the grid of the last build then
   // holds few of the particles where they are, and a build also restores the spatial sort's
   // order. The rule reads only what a checkpoint holds (positions, references, the count
-  // renewed), so a restart decides the same. Not with MPI ranks (their exchange goes with the builds), nor when particles or
-  // walls changed since the lists were last made.
+  // renewed), so a restart decides the same. Not with MPI ranks (their exchange goes with the
+  // builds), nor when particles or walls changed since the lists were last made.
   if (!cfg_.partial_builds || dom_ || structure_changed_ || walls_changed_ || !to_last_build_.empty()) return false;
   const std::size_t n = ps_.size();
   if (n == 0 || nl_.num_particles() != n || ps_.removed_count() > 0) return false;
