@@ -168,6 +168,25 @@ TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
     waiting += want_at[c] > c;
   }
   EXPECT_GE(waiting, 3u) << "no chunk waits for a later one: the test does not test the wait";
+
+  // the gather lists: the cross slots are numbered in list order over the pairs whose partner
+  // lies in another chunk; each is one entry (its partner, the slot), the entries sorted by
+  // target and then slot, and chunk c's are those whose target lies in c
+  std::vector<std::pair<Index, Index>> want; // (target, slot)
+  for (std::size_t c = 0; c < nc; ++c)
+    for (Index k = nl.begin()[c * ch]; k < nl.begin()[std::min(ps.size(), (c + 1) * ch)]; ++k)
+      if (nl.partner()[k] / ch != c) want.emplace_back(nl.partner()[k], static_cast<Index>(want.size()));
+  ASSERT_EQ(want.size(), nl.stats().cross_slots);
+  std::sort(want.begin(), want.end());
+  ASSERT_EQ(nl.gather_begin()[nc], want.size());
+  for (std::size_t e = 0; e < want.size(); ++e) {
+    EXPECT_EQ(nl.gather_target()[e], want[e].first) << "entry " << e;
+    EXPECT_EQ(nl.gather_slot()[e], want[e].second) << "entry " << e;
+  }
+  for (std::size_t c = 0; c < nc; ++c)
+    for (ListOffset e = nl.gather_begin()[c]; e < nl.gather_begin()[c + 1]; ++e)
+      EXPECT_EQ(nl.gather_target()[e] / ch, c) << "entry " << e;
+  EXPECT_GT(want.size(), 100u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, NeighborBruteForce, ::testing::Values(1, 2),
@@ -383,7 +402,11 @@ TEST(NeighborUpdate, EqualsABuildAtTheReferencePositions) {
   EXPECT_GT(kept_history, 2000u);
   // cross slots agree with the rebuilt list's
   EXPECT_EQ(nl.stats().cross_slots, full.stats().cross_slots);
-  EXPECT_TRUE(std::equal(nl.gather_begin(), nl.gather_begin() + n + 1, full.gather_begin()));
+  ASSERT_EQ(nl.num_chunks(), full.num_chunks());
+  EXPECT_TRUE(std::equal(nl.gather_begin(), nl.gather_begin() + nl.num_chunks() + 1, full.gather_begin()));
+  const std::size_t entries = full.gather_begin()[full.num_chunks()];
+  EXPECT_TRUE(std::equal(nl.gather_target(), nl.gather_target() + entries, full.gather_target()));
+  EXPECT_TRUE(std::equal(nl.gather_slot(), nl.gather_slot() + entries, full.gather_slot()));
 }
 
 /// A unit vector along v.
@@ -486,7 +509,11 @@ TEST(NeighborRefresh, EqualsABuildAtTheRenewedReferencePositions) {
   EXPECT_TRUE(std::equal(nl.wall_begin(), nl.wall_begin() + n + 1, full.wall_begin()));
   EXPECT_TRUE(std::equal(nl.wall_element(), nl.wall_element() + nl.num_wall_pairs(), full.wall_element()));
   EXPECT_EQ(nl.stats().cross_slots, full.stats().cross_slots);
-  EXPECT_TRUE(std::equal(nl.gather_begin(), nl.gather_begin() + n + 1, full.gather_begin()));
+  ASSERT_EQ(nl.num_chunks(), full.num_chunks());
+  EXPECT_TRUE(std::equal(nl.gather_begin(), nl.gather_begin() + nl.num_chunks() + 1, full.gather_begin()));
+  const std::size_t entries = full.gather_begin()[full.num_chunks()];
+  EXPECT_TRUE(std::equal(nl.gather_target(), nl.gather_target() + entries, full.gather_target()));
+  EXPECT_TRUE(std::equal(nl.gather_slot(), nl.gather_slot() + entries, full.gather_slot()));
 }
 
 // A wall rebuild of some parts alone keeps the other parts' entries (and histories) as they

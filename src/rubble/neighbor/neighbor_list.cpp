@@ -579,9 +579,16 @@ void NeighborList::build_cross_slots() {
       }
     }
   }
-  // gather lists: for each target particle, its slots in ascending slot order
+  // gather lists: for each target particle, its slots in ascending slot order; then the
+  // entries' targets and each chunk's first entry
   auto self = [](std::size_t q) { return static_cast<Index>(q); };
-  counting_sort(target, n, self, gather_begin_, gather_slot_);
+  std::vector<Index> first;
+  counting_sort(target, n, self, first, gather_slot_);
+  gather_target_.resize(nslots);
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(gather_target_.begin() + first[i], gather_target_.begin() + first[i + 1], static_cast<Index>(i));
+  gather_begin_.resize(nc + 1);
+  for (std::size_t c = 0; c <= nc; ++c) gather_begin_[c] = first[std::min(n, c * ch)];
   // chunks by the chunk after whose end they are free, ascending within each
   counting_sort(last_user, nc, self, release_begin_, release_order_);
 }
@@ -1016,7 +1023,7 @@ std::size_t NeighborList::bytes() const {
   std::size_t b = vb(begin_) + vb(partner_) + vb(shear_) + vb(roll_) + vb(wbegin_) + vb(welem_) + vb(wid_) +
                   vb(wshear_) + vb(wroll_) + vb(old_begin_) + vb(old_partner_) + vb(old_shear_) +
                   vb(old_roll_) + vb(old_wbegin_) + vb(old_welem_) + vb(old_wid_) + vb(old_wshear_) +
-                  vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_slot_) +
+                  vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_target_) + vb(gather_slot_) +
                   vb(release_begin_) + vb(release_order_) +
                   vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_) + vb(inserted_) + vb(aux_start_) + vb(aux_items_);
   for (const auto& v : block_partners_) b += vb(v);

@@ -194,7 +194,13 @@ public:
   [[nodiscard]] std::size_t chunk_size() const { return cfg_.chunk_size; }
   [[nodiscard]] std::size_t num_chunks() const { return chunk_slot_begin_.empty() ? 0 : chunk_slot_begin_.size() - 1; }
   const ListOffset* chunk_slot_begin() const { return chunk_slot_begin_.data(); }
+  /// The gather lists: the cross slots that target each particle, as entries (target, slot)
+  /// sorted by target and, for one target, by slot; chunk c's particles are the targets of
+  /// entries [gather_begin()[c], gather_begin()[c + 1]). A chunk adds its slots in one loop
+  /// over its entries (sim/chunk_kick.hpp): a loop per particle of 0, 1 or 2 slots exited at
+  /// a different count each time, a mispredicted branch a particle.
   const ListOffset* gather_begin() const { return gather_begin_.data(); }
+  const Index* gather_target() const { return gather_target_.data(); }
   const ListOffset* gather_slot() const { return gather_slot_.data(); }
   /// The chunks in the order they become free: no pair of a chunk after chunk p reads or writes
   /// the particles of chunks release_order()[release_begin()[p] .. release_begin()[p + 1]), so
@@ -326,7 +332,7 @@ private:
   std::vector<WallElementId> old_wid_;
   std::vector<std::vector<Index>> block_partners_, block_walls_;
   std::vector<Vec3> x0_; ///< positions at the last build
-  std::vector<Index> chunk_slot_begin_, gather_begin_, gather_slot_;
+  std::vector<Index> chunk_slot_begin_, gather_begin_, gather_target_, gather_slot_;
   std::vector<Index> release_begin_, release_order_; ///< chunks by when they are free (release_begin())
   std::vector<Vec3> cross_f_, cross_t_;
   std::vector<double> cross_e_, cross_r_;

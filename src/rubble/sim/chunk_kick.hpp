@@ -18,42 +18,48 @@
 
 namespace rubble {
 
-/// The cross-chunk slots of one particle added in slot order (forces.cpp writes them): the one
-/// gather that the set-up and the step's second half kick share.
+/// The cross-chunk slots added to their particles, in slot order for each: the one gather that
+/// the set-up and the step's second half kick share.
 struct CrossGather {
-  const Index *gb, *gs;
+  const ListOffset* gb; ///< each chunk's first gather entry
+  const Index *gt, *gs; ///< each entry's target particle and slot
   const Vec3 *cf, *ct;
   const double *ce, *cr;
   bool energy, roll;
   CrossGather(const NeighborList& nl, bool with_energy, bool with_roll)
-      : gb(nl.gather_begin()), gs(nl.gather_slot()), cf(nl.cross_force()), ct(nl.cross_torque()),
-        ce(nl.cross_energy()), cr(nl.cross_rolling()), energy(with_energy), roll(with_roll) {}
-  /// Adds i's slots to its force f, torque t, strain energy se[i] and rolling magnitude tr.
-  void operator()(std::size_t i, Vec3& f, Vec3& t, double* se, double& tr) const {
-    for (Index s = gb[i]; s < gb[i + 1]; ++s) {
-      f += cf[gs[s]];
-      t += ct[gs[s]];
-      if (energy) se[i] += ce[gs[s]];
-      if (roll) tr += cr[gs[s]];
+      : gb(nl.gather_begin()), gt(nl.gather_target()), gs(nl.gather_slot()), cf(nl.cross_force()),
+        ct(nl.cross_torque()), ce(nl.cross_energy()), cr(nl.cross_rolling()), energy(with_energy), roll(with_roll) {}
+  /// Adds chunk c's slots to its particles' forces f, torques t, strain energies se and
+  /// rolling magnitudes rm, in one loop over the chunk's entries (each particle's in slot order).
+  void operator()(std::size_t c, Vec3* f, Vec3* t, double* se, double* rm) const {
+    for (ListOffset e = gb[c]; e < gb[c + 1]; ++e) {
+      const Index i = gt[e], s = gs[e];
+      f[i] += cf[s];
+      t[i] += ct[s];
+      if (energy) se[i] += ce[s];
+      if (roll) rm[i] += cr[s];
     }
   }
-  /// The same for exact sums: i's slots added to its fixed-point sums x, each rounded to
-  /// double once.
-  void operator()(std::size_t i, const FixedSums& x, Vec3& f, Vec3& t, double* se, double& tr) const {
-    FixedVec3 fs = x.f, ts = x.t;
-    Fixed es = x.strain, rs = x.roll;
-    for (Index s = gb[i]; s < gb[i + 1]; ++s) {
-      fs += to_fixed(cf[gs[s]]);
-      ts += to_fixed(ct[gs[s]]);
-      if (energy) es += to_fixed(ce[gs[s]]);
-      if (roll) rs += to_fixed(cr[gs[s]]);
+  /// The same for exact sums: the slots added to the particles' fixed-point sums x.
+  void operator()(std::size_t c, FixedSums* x) const {
+    for (ListOffset e = gb[c]; e < gb[c + 1]; ++e) {
+      const Index i = gt[e], s = gs[e];
+      x[i].f += to_fixed(cf[s]);
+      x[i].t += to_fixed(ct[s]);
+      if (energy) x[i].strain += to_fixed(ce[s]);
+      if (roll) x[i].roll += to_fixed(cr[s]);
     }
-    f = to_double(fs);
-    t = to_double(ts);
-    if (energy) se[i] = to_double(es);
-    if (roll) tr = to_double(rs);
   }
 };
+
+/// Particle i's exact sums rounded to double once: its force f, torque t, strain energy se[i]
+/// (when `energy`) and rolling magnitude (returned; 0 without `roll`).
+inline double round_sums(const FixedSums& x, Vec3& f, Vec3& t, double* se, std::size_t i, bool energy, bool roll) {
+  f = to_double(x.f);
+  t = to_double(x.t);
+  if (energy) se[i] = to_double(x.strain);
+  return roll ? to_double(x.roll) : 0.0;
+}
 
 /// A half kick of one particle: gravity and the force on v, the torque on w. The first kick,
 /// the second and the fused pass all call it, so they do the same operations in the same
@@ -76,8 +82,8 @@ struct ChunkKick {
   Vec3 *x, *v, *w, *f, *t;
   const double *inv_mass, *inv_inertia;
   double* strain;            ///< per particle (strain-energy observer), or null
-  const double* roll_mag;    ///< cdt_edem's rolling torque magnitudes
-  const FixedSums* xs;       ///< exact sums
+  double* roll_mag;          ///< cdt_edem's rolling torque magnitudes
+  FixedSums* xs;             ///< exact sums
   const Vec3* ref;           ///< the list's reference positions, for the fused drift's displacement
   CrossGather gather;
   std::size_t chunk_size = 0, owned = 0;

@@ -79,11 +79,19 @@ void ChunkKick::operator()(std::size_t c) const {
   double loss = 0; // in this frame: the per-chunk array is shared (no false sharing)
   Fixed xloss = 0;
   double d2 = 0;
+  // the chunk's cross slots first, then each particle (the same sums as a gather per particle)
+  if (exact) gather(c, xs);
+  else gather(c, f, t, strain, roll_mag);
   for (std::size_t i = c * chunk_size; i < i1; ++i) {
-    double tr = roll ? roll_mag[i] : 0.0;
-    Vec3 fi = f[i], ti = t[i], vi = v[i], wi = w[i];
-    if (exact) gather(i, xs[i], fi, ti, strain, tr);
-    else gather(i, fi, ti, strain, tr);
+    Vec3 fi, ti, vi = v[i], wi = w[i];
+    double tr;
+    if (exact) {
+      tr = round_sums(xs[i], fi, ti, strain, i, gather.energy, roll);
+    } else {
+      fi = f[i];
+      ti = t[i];
+      tr = roll ? roll_mag[i] : 0.0;
+    }
     half_kick(vi, wi, fi, ti, inv_mass[i], inv_inertia[i], hdt, g);
     if (roll && tr > 0) {
       const Vec3 w0 = wi;
@@ -320,17 +328,22 @@ void Simulation::setup() {
 
 void Simulation::evaluate_forces(ForceParts which) {
   compute_forces(false, which);
-  const CrossGather gather(nl_, !shear_fraction_.empty(), rolling_is_implicit(cfg_.rolling));
+  const bool roll = rolling_is_implicit(cfg_.rolling);
+  const CrossGather gather(nl_, !shear_fraction_.empty(), roll);
   Vec3* f = ps_.f();
   Vec3* t = ps_.t();
   double* se = strain_.data();
-  const std::size_t n = ps_.size();
+  const std::size_t n = ps_.size(), ch = nl_.chunk_size(), nc = nl_.num_chunks();
   const bool exact = cfg_.exact_sums;
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    double tr = 0;
-    if (exact) gather(i, xsums_[i], f[i], t[i], se, tr);
-    else gather(i, f[i], t[i], se, tr);
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (!exact) {
+      gather(c, f, t, se, roll_mag_.data());
+      continue;
+    }
+    gather(c, xsums_.data());
+    for (std::size_t i = c * ch; i < std::min(n, (c + 1) * ch); ++i)
+      round_sums(xsums_[i], f[i], t[i], se, i, gather.energy, roll);
   }
 }
 
