@@ -388,40 +388,41 @@ template <class Law, bool Energy, bool Exact>
   }
 }
 
-/// Listed pairs that do not touch, gathered beside the tile's: their histories are reset and
-/// their cross slots cleared in a loop of their own, whose branches (a spring already zero, a
-/// partner in this chunk) are nearly always taken the same way. It runs once a tile (flush) or
-/// when the list is full, not after each particle: a loop of a few iterations per particle
-/// exits at a different count each time. The tile never reads an apart pair's spring or slot,
-/// and the chunk kick reads the slots once the chunk is done, after its last flush.
+/// Listed pairs that do not touch, gathered beside the tile's: their histories are reset in a
+/// loop of their own, whose branch (a spring already zero) is nearly always taken the same
+/// way. It runs once a tile (flush) or when the list is full, not after each particle: a loop
+/// of a few iterations per particle exits at a different count each time. The tile never
+/// reads an apart pair's spring. (Their cross slots stay as the chunk's start cleared them.)
 struct ApartPairs {
   static constexpr int kCap = 64;
-  ListOffset k[kCap + 1], slot[kCap + 1];
+  ListOffset k[kCap + 1];
   int n = 0;
 };
 
 /// Resets what the apart pairs left: the contact ended (or never began), so its history
 /// restarts from zero, written only where it is non-zero so that the lines of idle pairs stay
-/// clean in cache; a cross slot is cleared.
-template <class Law, bool Energy>
-[[gnu::always_inline]] inline void clear_apart(const PairList pairs, const CrossSlots cross, const LawStep step,
-                                               ApartPairs& a) {
-  constexpr bool kImplicitRoll = Law::rolling::implicit;
+/// clean in cache.
+template <class Law>
+[[gnu::always_inline]] inline void clear_apart(const PairList pairs, const LawStep step, ApartPairs& a) {
   constexpr bool kRollHistory = Law::rolling::has_history;
-  for (int q = 0; q < a.n; ++q) {
-    const ListOffset k = a.k[q];
-    if (step.advance) {
+  if (step.advance)
+    for (int q = 0; q < a.n; ++q) {
+      const ListOffset k = a.k[q];
       if (!(pairs.shear[k] == Vec3{})) pairs.shear[k] = Vec3{};
       if constexpr (kRollHistory) pairs.roll[k] = Vec3{};
     }
-    const ListOffset slot = a.slot[q];
-    if (slot != PairTile::kInChunk) {
-      cross.force[slot] = cross.torque[slot] = Vec3{};
-      if constexpr (Energy) cross.energy[slot] = 0;
-      if constexpr (kImplicitRoll) cross.roll[slot] = 0;
-    }
-  }
   a.n = 0;
+}
+
+/// Clears chunk c's cross slots, which its pairs write (those apart leave theirs zero): one
+/// pass over a contiguous range instead of a branch at every apart pair on whether its
+/// partner lies in another chunk. The slots' readers, the chunk kicks, all ran in the last step.
+template <class Law, bool Energy> void clear_slots(const CrossSlots cross, std::size_t c) {
+  const ListOffset s0 = cross.chunk_begin[c], s1 = cross.chunk_begin[c + 1];
+  std::fill(cross.force + s0, cross.force + s1, Vec3{});
+  std::fill(cross.torque + s0, cross.torque + s1, Vec3{});
+  if constexpr (Energy) std::fill(cross.energy + s0, cross.energy + s1, 0.0);
+  if constexpr (Law::rolling::implicit) std::fill(cross.roll + s0, cross.roll + s1, 0.0);
 }
 
 /// The first pass over a chunk's listed pairs, [first, end)'s entries in one walk, their owner
@@ -434,7 +435,7 @@ template <class Law, bool Energy>
 /// are recorded when a list ends (done) and when the tile fills in the middle of one (not
 /// done); a particle without pairs, which a half list has often, by a loop rarely entered.
 template <class Law, bool Energy, class Flush>
-[[gnu::always_inline]] inline void walk_chunk(const Bodies bodies, const PairList pairs, const CrossSlots cross,
+[[gnu::always_inline]] inline void walk_chunk(const Bodies bodies, const PairList pairs,
                                               const LawStep step, Index first, Index end, Index slot, PairTile& t,
                                               ApartPairs& a, FixedSums* xs, Flush& flush, bool pairs_on) {
   ListOffset kl = pairs.begin[first];
@@ -503,7 +504,6 @@ template <class Law, bool Energy, class Flush>
     t.kk[tn] = kl;
     t.slot[tn] = my_slot;
     a.k[an] = kl;
-    a.slot[an] = my_slot;
     int in = touching ? 1 : 0;
 #if defined(__GNUC__)
     // hides the test's outcome from the optimiser, which would otherwise split the loop into a
@@ -514,7 +514,7 @@ template <class Law, bool Energy, class Flush>
     an += 1 - in;
     if (an == ApartPairs::kCap) {
       a.n = an;
-      clear_apart<Law, Energy>(pairs, cross, step, a);
+      clear_apart<Law>(pairs, step, a);
       an = 0;
     }
     if (tn == kTile) { // the tile is full in the middle of i's list
@@ -673,6 +673,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       for (Index i = first; i < end; ++i) out.strain_of<Exact>(i) = 0;
     if constexpr (kImplicitRoll)
       for (Index i = first; i < end; ++i) out.roll_of<Exact>(i) = 0;
+    clear_slots<Law, Energy>(cross, chunk);
     Index slot = cross.chunk_begin[chunk];
     // the chunk's audit sum in this thread's frame, stored once at the end: a sum in the shared
     // per-chunk array, next to the other chunks' sums, was written at every contact from two
@@ -687,7 +688,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
     auto flush = [&] {
       // the apart pairs gathered since the last flush (a loop per particle exited at a
       // different count each time: a mispredicted branch per particle)
-      clear_apart<Law, Energy>(pairs, cross, step, apart);
+      clear_apart<Law>(pairs, step, apart);
       if (t.n > 0) {
         eval(bodies, pairs, table, step, young, t);
         if constexpr (Exact) fix_tile(t, Energy, kImplicitRoll, flags.audit);
@@ -725,7 +726,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       acc = t.np > 0 && !t.pdone[t.np - 1] ? accq[t.np - 1] : Collected<Exact>{};
       t.n = t.np = 0;
     };
-    walk_chunk<Law, Energy>(bodies, pairs, cross, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush,
+    walk_chunk<Law, Energy>(bodies, pairs, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush,
                             flags.pairs);
     flush();
     if (flags.audit) {
