@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # rubble against LIGGGHTS 3.8 on the same beds, the same steps and the same cores, each
-# case run by rubble and then at once by LIGGGHTS, so both see the same machine state.
+# case run by rubble and then at once by LIGGGHTS, so both see the same machine state; with
+# REPEAT > 1 the two alternate (rubble, LIGGGHTS, rubble, ...), so that a slow minute of a noisy
+# machine falls on both, and the table gives the best of each and the median of the pairs' ratios.
 #   bash bench/vs_liggghts.sh                    # beds 10k/50k/200k, poly30, rolling, drum; 2000 steps
 #   STEPS=200 bash bench/vs_liggghts.sh          # quick check (poly30: STEPS/2)
 #   CASES=drum bash bench/vs_liggghts.sh         # the rotating drum alone (drum_20k in drum.stl)
@@ -44,14 +46,24 @@ both() { # label file cores steps rolling [case bed|drum]
   local label=$1 file=$2 c=$3 steps=$4 rm=$5 kind=${6:-bed} name
   need_file "$file"
   name=$(basename "$file" .xyz.gz)_$rm.c$c
-  run_rubble "rubble.$name" "$file" "$c" "$steps" "$rm" "$kind"
-  run_liggghts "liggghts.$name" "$file" "$c" "$steps" "$rm" "$kind"
-  echo "  $R_LINE" >&2
-  echo "  $L_LINE" >&2
-  [ "$R_N" = "$L_N" ] || echo "bench: rubble has $R_N particles, LIGGGHTS $L_N" >&2
-  ROWS+=("$(printf '| %-22s | %7s | %5s | %9s | %9s | %6s | %9s | %9s |' "$label" "$R_N" "$c" \
-    "$(sci "$R_PS")" "$(sci "$L_PS")" "$(calc "$R_PS / $L_PS")" "$(calc "$R_PS / $c")" "$(calc "$L_PS / $c")")")
-  echo "  -> $label cores=$c rubble $(sci "$R_PS") LIGGGHTS $(sci "$L_PS") PS/s" >&2
+  # the repeats alternate: one rubble run, one LIGGGHTS run, REPEAT times
+  local rep rbest=0 lbest=0 rline lline ratios=()
+  for ((rep = 1; rep <= REPEAT; rep++)); do
+    REPEAT=1 run_rubble "rubble.$name.r$rep" "$file" "$c" "$steps" "$rm" "$kind"
+    REPEAT=1 run_liggghts "liggghts.$name.r$rep" "$file" "$c" "$steps" "$rm" "$kind"
+    echo "  $R_LINE" >&2
+    echo "  $L_LINE" >&2
+    [ "$R_N" = "$L_N" ] || echo "bench: rubble has $R_N particles, LIGGGHTS $L_N" >&2
+    ratios+=("$(calc "$R_PS / $L_PS")")
+    if awk -v a="$R_PS" -v b="$rbest" 'BEGIN { exit !(a > b) }'; then rbest=$R_PS; rline=$R_LINE; fi
+    if awk -v a="$L_PS" -v b="$lbest" 'BEGIN { exit !(a > b) }'; then lbest=$L_PS; lline=$L_LINE; fi
+  done
+  R_PS=$rbest L_PS=$lbest R_LINE=$rline L_LINE=$lline
+  local paired
+  paired=$(printf '%s\n' "${ratios[@]}" | sort -g | awk '{ v[NR] = $1 } END { printf "%.3g", NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }')
+  ROWS+=("$(printf '| %-22s | %7s | %5s | %9s | %9s | %6s | %6s | %9s | %9s |' "$label" "$R_N" "$c" \
+    "$(sci "$R_PS")" "$(sci "$L_PS")" "$(calc "$R_PS / $L_PS")" "$paired" "$(calc "$R_PS / $c")" "$(calc "$L_PS / $c")")")
+  echo "  -> $label cores=$c rubble $(sci "$R_PS") LIGGGHTS $(sci "$L_PS") PS/s; pairs' ratios ${ratios[*]}" >&2
 }
 
 for c in $CORES; do
@@ -74,11 +86,12 @@ done
   echo "rubble vs LIGGGHTS, $(nproc) cores, STEPS=$STEPS (poly $POLY_STEPS), best of $REPEAT; cores = rubble threads = LIGGGHTS MPI ranks"
   echo "PS/s = N x timed steps / wall time of the timed loop (LIGGGHTS: the second 'Loop time')"
   echo
-  printf '| %-22s | %7s | %5s | %9s | %9s | %6s | %9s | %9s |\n' case N cores "rubble" "LIGGGHTS" "ratio" \
-    "rubble/c" "LIGGG./c"
-  echo "| ---------------------- | ------- | ----- | --------- | --------- | ------ | --------- | --------- |"
+  printf '| %-22s | %7s | %5s | %9s | %9s | %6s | %6s | %9s | %9s |\n' case N cores "rubble" "LIGGGHTS" "ratio" \
+    "paired" "rubble/c" "LIGGG./c"
+  echo "| ---------------------- | ------- | ----- | --------- | --------- | ------ | ------ | --------- | --------- |"
   printf '%s\n' "${ROWS[@]}"
   echo
-  echo "rubble, LIGGGHTS: PS/s; ratio = rubble / LIGGGHTS; /c = PS/s per core"
+  echo "rubble, LIGGGHTS: PS/s, best of $REPEAT; ratio = of the bests; paired = median of the $REPEAT runs' ratios, each"
+  echo "rubble run against the LIGGGHTS run right after it; /c = PS/s per core"
 } | tee "$OUTDIR/vs_liggghts.txt"
 echo "(table also in $OUTDIR/vs_liggghts.txt, logs in $LOGDIR)" >&2
