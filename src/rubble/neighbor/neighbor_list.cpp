@@ -591,6 +591,7 @@ void NeighborList::build_cross_slots() {
   for (std::size_t c = 0; c <= nc; ++c) gather_begin_[c] = first[std::min(n, c * ch)];
   // chunks by the chunk after whose end they are free, ascending within each
   counting_sort(last_user, nc, self, release_begin_, release_order_);
+  release_at_ = std::move(last_user);
 }
 
 Index NeighborList::level_of_radius(double r) const { return level_for(r, grid_.rmin, grid_.nlev); }
@@ -1024,7 +1025,7 @@ std::size_t NeighborList::bytes() const {
                   vb(wshear_) + vb(wroll_) + vb(old_begin_) + vb(old_partner_) + vb(old_shear_) +
                   vb(old_roll_) + vb(old_wbegin_) + vb(old_welem_) + vb(old_wid_) + vb(old_wshear_) +
                   vb(old_wroll_) + vb(x0_) + vb(chunk_slot_begin_) + vb(gather_begin_) + vb(gather_target_) + vb(gather_slot_) +
-                  vb(release_begin_) + vb(release_order_) +
+                  vb(release_begin_) + vb(release_order_) + vb(release_at_) +
                   vb(cross_f_) + vb(cross_t_) + vb(cross_e_) + vb(cross_r_) + vb(level_of_) + vb(cell_start_) + vb(cell_items_) + vb(inserted_) + vb(aux_start_) + vb(aux_items_);
   for (const auto& v : block_partners_) b += vb(v);
   for (const auto& v : block_walls_) b += vb(v);

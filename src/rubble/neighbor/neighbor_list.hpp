@@ -209,6 +209,8 @@ public:
   /// reach it, never before itself.
   const Index* release_begin() const { return release_begin_.data(); }
   const Index* release_order() const { return release_order_.data(); }
+  /// For each chunk, the chunk at whose end it is free (itself, or a later one whose pairs reach it).
+  const Index* release_at() const { return release_at_.data(); }
   Vec3* cross_force() { return cross_f_.data(); }
   const Vec3* cross_force() const { return cross_f_.data(); }
   Vec3* cross_torque() { return cross_t_.data(); }
@@ -334,6 +336,7 @@ private:
   std::vector<Vec3> x0_; ///< positions at the last build
   std::vector<Index> chunk_slot_begin_, gather_begin_, gather_target_, gather_slot_;
   std::vector<Index> release_begin_, release_order_; ///< chunks by when they are free (release_begin())
+  std::vector<Index> release_at_;                    ///< each chunk's release point (release_at())
   std::vector<Vec3> cross_f_, cross_t_;
   std::vector<double> cross_e_, cross_r_;
   // the grid of the last build, kept for updates (indices renumbered when particles go;

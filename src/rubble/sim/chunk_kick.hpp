@@ -29,13 +29,14 @@ struct CrossGather {
   CrossGather(const NeighborList& nl, bool with_energy, bool with_roll)
       : gb(nl.gather_begin()), gt(nl.gather_target()), gs(nl.gather_slot()), cf(nl.cross_force()),
         ct(nl.cross_torque()), ce(nl.cross_energy()), cr(nl.cross_rolling()), energy(with_energy), roll(with_roll) {}
-  /// Adds chunk c's slots to its particles' forces f, torques t, strain energies se and
-  /// rolling magnitudes rm, in one loop over the chunk's entries (each particle's in slot order).
-  void operator()(std::size_t c, Vec3* f, Vec3* t, double* se, double* rm) const {
+  /// Adds chunk c's slots to its particles' forces fc and torques tc (of the chunk's particles
+  /// from i0 on: particle i's at fc[i - i0]), strain energies se and rolling magnitudes rm, in
+  /// one loop over the chunk's entries (each particle's in slot order).
+  void operator()(std::size_t c, std::size_t i0, Vec3* fc, Vec3* tc, double* se, double* rm) const {
     for (ListOffset e = gb[c]; e < gb[c + 1]; ++e) {
       const Index i = gt[e], s = gs[e];
-      f[i] += cf[s];
-      t[i] += ct[s];
+      fc[i - i0] += cf[s];
+      tc[i - i0] += ct[s];
       if (energy) se[i] += ce[s];
       if (roll) rm[i] += cr[s];
     }
@@ -94,8 +95,11 @@ struct ChunkKick {
   double* roll_loss;         ///< per chunk: the energy the rolling friction took
   Fixed* xroll_loss;         ///< the same in fixed point (exact sums)
   double* disp2;             ///< per chunk: the fused drift's largest squared displacement
-  /// Integrates chunk c's particles (Simulation::step, simulation.cpp).
-  void operator()(std::size_t c) const;
+  /// Integrates chunk c's particles (Simulation::step, simulation.cpp), whose forces and
+  /// torques are in fc and tc (the chunk's first particle's at fc[0]): f and t of the store, or
+  /// the force loop's scratch of the chunk.
+  void operator()(std::size_t c, Vec3* fc, Vec3* tc) const;
+  void operator()(std::size_t c) const { (*this)(c, f + c * chunk_size, t + c * chunk_size); }
 };
 
 } // namespace rubble

@@ -20,9 +20,22 @@
 #include "rubble/sim/wall_contact.hpp"
 #include "rubble/sim/young_fragments.hpp"
 
+#ifdef RUBBLE_HAVE_OPENMP
+#include <omp.h>
+#endif
+
 namespace rubble {
 
 namespace {
+
+/// This thread's number in the force loop's team (0 without OpenMP).
+inline std::size_t thread_index() {
+#ifdef RUBBLE_HAVE_OPENMP
+  return static_cast<std::size_t>(omp_get_thread_num());
+#else
+  return 0;
+#endif
+}
 
 /// What one particle collects from its contacts before it is written back: in doubles, or
 /// (`exact_sums`) in fixed point, whose sums do not depend on the order of the terms
@@ -98,17 +111,18 @@ struct CrossSlots {
 /// Per-particle results: force, torque, strain energy, rolling magnitude; with `exact_sums`
 /// the same in fixed point (the gather after the loop adds the cross slots and rounds them).
 struct Results {
-  Vec3 *f, *t;
+  Vec3 *f, *t; ///< particle i's force and torque at f[i - base], t[i - base]
   double *strain, *roll_mag;
   FixedSums* xs;
+  Index base = 0; ///< the first particle of f and t: 0, or a chunk's in its scratch
   /// the sums of particle i, exact or not
   template <bool Exact> [[nodiscard]] auto& force(Index i) const {
     if constexpr (Exact) return xs[i].f;
-    else return f[i];
+    else return f[i - base];
   }
   template <bool Exact> [[nodiscard]] auto& torque(Index i) const {
     if constexpr (Exact) return xs[i].t;
-    else return t[i];
+    else return t[i - base];
   }
   template <bool Exact> [[nodiscard]] auto& strain_of(Index i) const {
     if constexpr (Exact) return xs[i].strain;
@@ -151,7 +165,13 @@ struct Observers {
 struct KickSchedule {
   const ChunkKick* kick = nullptr;
   const Index *begin = nullptr, *order = nullptr;
+  const Index* at = nullptr; ///< each chunk's release point (NeighborList::release_at)
   unsigned char* done = nullptr;
+  /// With a scratch (one process, double sums): each thread's 2 chunk_size Vec3 (forces, then
+  /// torques), where a chunk's own sums gather; and the chunks whose evaluating thread
+  /// integrates them from its scratch (no other thread claims them)
+  Vec3* scratch = nullptr;
+  unsigned char* own = nullptr;
 };
 
 /// Everything, as compute_forces gathers it.
@@ -380,8 +400,8 @@ template <class Law, bool Energy, bool Exact>
     if constexpr (kImplicitRoll) acc.roll += t.roll_i[l];
     if constexpr (Energy) acc.strain += t.e_i[l];
     if (in_chunk) {
-      out.f[j] -= f;
-      out.t[j] += tj;
+      out.force<false>(j) -= f;
+      out.torque<false>(j) += tj;
       if constexpr (Energy) out.strain[j] += t.e_j[l];
       if constexpr (kImplicitRoll) out.roll_mag[j] += t.roll_j[l];
     }
@@ -641,7 +661,6 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   const PairList pairs = c.pairs;
   const WallList walls = c.walls;
   const CrossSlots cross = c.cross;
-  const Results out = c.out;
   const PairTable table = c.table;
   const PartSums parts = c.parts;
   const Observers obs = c.obs;
@@ -660,14 +679,27 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
     std::size_t k = claimed.load(std::memory_order_relaxed);
     while (k < limit)
       if (claimed.compare_exchange_weak(k, k + 1, std::memory_order_relaxed)) {
-        (*ks.kick)(ks.order[k]);
+        const Index cc = ks.order[k];
+        if (!(ks.own && ks.own[cc])) (*ks.kick)(cc); // else its thread integrates it from its scratch
         k = claimed.load(std::memory_order_relaxed);
       }
   };
+  // this thread's scratch: a chunk's forces and torques while it is evaluated. When the chunk's
+  // end frees it (one level of the grid, the chunks before it done), this thread integrates it
+  // from there at once, and its lines never leave the core's cache; else they go to the store's
+  // f and t before the chunk counts as done, where the thread that frees it finds them
+  Vec3* const sf = ks.scratch ? ks.scratch + 2 * ch * thread_index() : nullptr;
+  Vec3* const st = sf ? sf + ch : nullptr;
 #pragma omp for schedule(dynamic, 1)
   for (std::size_t chunk = 0; chunk < nc; ++chunk) {
     const Index first = static_cast<Index>(chunk * ch);
     const Index end = static_cast<Index>(std::min(n, (chunk + 1) * ch));
+    Results out = c.out; // the chunk's: its forces and torques in the scratch, if there is one
+    if (sf) {
+      out.f = sf;
+      out.t = st;
+      out.base = first;
+    }
     for (Index i = first; i < end; ++i) out.force<Exact>(i) = out.torque<Exact>(i) = {};
     if constexpr (Energy)
       for (Index i = first; i < end; ++i) out.strain_of<Exact>(i) = 0;
@@ -734,13 +766,35 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       else obs.audit_chunk[chunk] = audit_sum;
     }
     if (ks.kick) { // the chunks this one was the last to use are free now
-      std::size_t limit;
-#pragma omp critical(rubble_chunk_kick)
-      {
+      std::size_t limit = 0;
+      // with a scratch: whether this chunk's end frees it (every chunk before it done, and no
+      // later chunk's pairs reach it); then it is this thread's to integrate
+      bool mine = false;
+      auto finish = [&] {
         ks.done[chunk] = 1;
         while (prefix < nc && ks.done[prefix]) ++prefix;
         limit = ks.begin[prefix];
+      };
+#pragma omp critical(rubble_chunk_kick)
+      {
+        mine = sf && prefix == chunk && ks.at[chunk] == chunk;
+        if (mine) {
+          ks.own[chunk] = 1;
+          finish();
+        }
       }
+      if (sf && !mine) { // its sums to the store first, then it counts as done
+        for (Index i = first; i < end; ++i) {
+          c.out.f[i] = sf[i - first];
+          c.out.t[i] = st[i - first];
+        }
+#pragma omp critical(rubble_chunk_kick)
+        finish();
+      } else if (!sf) {
+#pragma omp critical(rubble_chunk_kick)
+        finish();
+      }
+      if (mine) (*ks.kick)(chunk, sf, st);
       integrate_free(limit);
     }
   }
@@ -823,7 +877,18 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
   c.flags = {audit_on_, wear_on_, which != ForceParts::Walls, which != ForceParts::Pairs};
   if (kick) {
     chunk_done_.assign(c.chunks, 0);
-    c.kick = {kick, nl_.release_begin(), nl_.release_order(), chunk_done_.data()};
+    c.kick = {kick, nl_.release_begin(), nl_.release_order(), nl_.release_at(), chunk_done_.data()};
+    if (!exact && !dom_) { // one process (MPI: a chunk's ghosts keep their sums in the store)
+#ifdef RUBBLE_HAVE_OPENMP
+      const std::size_t team = static_cast<std::size_t>(omp_get_max_threads());
+#else
+      const std::size_t team = 1;
+#endif
+      force_scratch_.resize(2 * c.chunk_size * team);
+      chunk_own_.assign(c.chunks, 0);
+      c.kick.scratch = force_scratch_.data();
+      c.kick.own = chunk_own_.data();
+    }
   }
   static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumContactLaws>{});
   kLoops[static_cast<std::size_t>(cfg_.rolling)][(energy ? 1 : 0) + (exact ? 2 : 0)](c);

@@ -74,22 +74,23 @@ double rayleigh_time(double radius, const Material& m) {
   return M_PI * radius * std::sqrt(m.density / m.shear_modulus()) / (0.1631 * m.poisson_ratio + 0.8766);
 }
 
-void ChunkKick::operator()(std::size_t c) const {
+void ChunkKick::operator()(std::size_t c, Vec3* fc, Vec3* tc) const {
+  const std::size_t i0 = c * chunk_size;
   const std::size_t i1 = std::min(owned, (c + 1) * chunk_size); // MPI: ghosts are not integrated here
   double loss = 0; // in this frame: the per-chunk array is shared (no false sharing)
   Fixed xloss = 0;
   double d2 = 0;
   // the chunk's cross slots first, then each particle (the same sums as a gather per particle)
   if (exact) gather(c, xs);
-  else gather(c, f, t, strain, roll_mag);
-  for (std::size_t i = c * chunk_size; i < i1; ++i) {
+  else gather(c, i0, fc, tc, strain, roll_mag);
+  for (std::size_t i = i0; i < i1; ++i) {
     Vec3 fi, ti, vi = v[i], wi = w[i];
     double tr;
     if (exact) {
       tr = round_sums(xs[i], fi, ti, strain, i, gather.energy, roll);
     } else {
-      fi = f[i];
-      ti = t[i];
+      fi = fc[i - i0];
+      ti = tc[i - i0];
       tr = roll ? roll_mag[i] : 0.0;
     }
     half_kick(vi, wi, fi, ti, inv_mass[i], inv_inertia[i], hdt, g);
@@ -338,7 +339,7 @@ void Simulation::evaluate_forces(ForceParts which) {
 #pragma omp parallel for schedule(static)
   for (std::size_t c = 0; c < nc; ++c) {
     if (!exact) {
-      gather(c, f, t, se, roll_mag_.data());
+      gather(c, c * ch, f + c * ch, t + c * ch, se, roll_mag_.data());
       continue;
     }
     gather(c, xsums_.data());

@@ -433,6 +433,8 @@ private:
   double drifted_disp2_ = 0;
   std::vector<double> disp2_chunk_; ///< the fused drift's largest squared displacement, per chunk
   std::vector<unsigned char> chunk_done_; ///< the force loop's evaluated chunks (with a chunk kick)
+  std::vector<Vec3> force_scratch_;       ///< the force loop's per-thread chunk sums (forces.cpp, KickSchedule)
+  std::vector<unsigned char> chunk_own_;  ///< chunks integrated from their thread's scratch
   void step(bool fuse_next);
   double time_ = 0;
   std::size_t steps_ = 0;
