@@ -36,6 +36,14 @@ inline std::size_t thread_index() {
   return 0;
 #endif
 }
+/// The most threads the force loop's parallel region will have (1 without OpenMP).
+inline std::size_t team_size() {
+#ifdef RUBBLE_HAVE_OPENMP
+  return static_cast<std::size_t>(omp_get_max_threads());
+#else
+  return 1;
+#endif
+}
 
 /// What one particle collects from its contacts before it is written back: in doubles, or
 /// (`exact_sums`) in fixed point, whose sums do not depend on the order of the terms
@@ -767,34 +775,34 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
     }
     if (ks.kick) { // the chunks this one was the last to use are free now
       std::size_t limit = 0;
-      // with a scratch: whether this chunk's end frees it (every chunk before it done, and no
-      // later chunk's pairs reach it); then it is this thread's to integrate
-      bool mine = false;
-      auto finish = [&] {
+      auto finish = [&] { // (in the critical section) the chunk is done
         ks.done[chunk] = 1;
         while (prefix < nc && ks.done[prefix]) ++prefix;
         limit = ks.begin[prefix];
       };
+      // with a scratch: whether this chunk's end frees it (every chunk before it done, and no
+      // later chunk's pairs reach it); then it is this thread's to integrate
+      bool mine = false;
+      if (sf) {
 #pragma omp critical(rubble_chunk_kick)
-      {
-        mine = sf && prefix == chunk && ks.at[chunk] == chunk;
-        if (mine) {
-          ks.own[chunk] = 1;
-          finish();
+        {
+          mine = prefix == chunk && ks.at[chunk] == chunk;
+          if (mine) {
+            ks.own[chunk] = 1;
+            finish();
+          }
         }
       }
-      if (sf && !mine) { // its sums to the store first, then it counts as done
-        for (Index i = first; i < end; ++i) {
-          c.out.f[i] = sf[i - first];
-          c.out.t[i] = st[i - first];
+      if (mine) {
+        (*ks.kick)(chunk, sf, st);
+      } else {
+        if (sf) { // its sums to the store first, then it counts as done
+          std::copy_n(sf, end - first, c.out.f + first);
+          std::copy_n(st, end - first, c.out.t + first);
         }
 #pragma omp critical(rubble_chunk_kick)
         finish();
-      } else if (!sf) {
-#pragma omp critical(rubble_chunk_kick)
-        finish();
       }
-      if (mine) (*ks.kick)(chunk, sf, st);
       integrate_free(limit);
     }
   }
@@ -879,12 +887,7 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
     chunk_done_.assign(c.chunks, 0);
     c.kick = {kick, nl_.release_begin(), nl_.release_order(), nl_.release_at(), chunk_done_.data()};
     if (!exact && !dom_) { // one process (MPI: a chunk's ghosts keep their sums in the store)
-#ifdef RUBBLE_HAVE_OPENMP
-      const std::size_t team = static_cast<std::size_t>(omp_get_max_threads());
-#else
-      const std::size_t team = 1;
-#endif
-      force_scratch_.resize(2 * c.chunk_size * team);
+      force_scratch_.resize(2 * c.chunk_size * team_size());
       chunk_own_.assign(c.chunks, 0);
       c.kick.scratch = force_scratch_.data();
       c.kick.own = chunk_own_.data();

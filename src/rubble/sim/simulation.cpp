@@ -338,13 +338,13 @@ void Simulation::evaluate_forces(ForceParts which) {
   const bool exact = cfg_.exact_sums;
 #pragma omp parallel for schedule(static)
   for (std::size_t c = 0; c < nc; ++c) {
-    if (!exact) {
+    if (exact) {
+      gather(c, xsums_.data());
+      for (std::size_t i = c * ch; i < std::min(n, (c + 1) * ch); ++i)
+        round_sums(xsums_[i], f[i], t[i], se, i, gather.energy, roll);
+    } else {
       gather(c, c * ch, f + c * ch, t + c * ch, se, roll_mag_.data());
-      continue;
     }
-    gather(c, xsums_.data());
-    for (std::size_t i = c * ch; i < std::min(n, (c + 1) * ch); ++i)
-      round_sums(xsums_[i], f[i], t[i], se, i, gather.energy, roll);
   }
 }
 
