@@ -9,6 +9,7 @@
 // depend on when, or on which thread, a chunk is integrated.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 
 #include "rubble/core/fixed_point.hpp"
@@ -21,6 +22,7 @@ namespace rubble {
 /// The cross-chunk slots added to their particles, in slot order for each: the one gather that
 /// the set-up and the step's second half kick share.
 struct CrossGather {
+  static constexpr ListOffset kPrefetchSlots = 32;
   const ListOffset* gb; ///< each chunk's first gather entry
   const Index *gt, *gs; ///< each entry's target particle and slot
   const Vec3 *cf, *ct;
@@ -33,8 +35,14 @@ struct CrossGather {
   /// from i0 on: particle i's at fc[i - i0]), strain energies se and rolling magnitudes rm, in
   /// one loop over the chunk's entries (each particle's in slot order).
   void operator()(std::size_t c, std::size_t i0, Vec3* fc, Vec3* tc, double* se, double* rm) const {
-    for (ListOffset e = gb[c]; e < gb[c + 1]; ++e) {
+    const ListOffset e1 = gb[c + 1];
+    for (ListOffset e = gb[c]; e < e1; ++e) {
       const Index i = gt[e], s = gs[e];
+      // the slot kPrefetchSlots entries on: the other chunk wrote it, and a large bed has it
+      // in memory by now, not in this core's cache
+      const Index sp = gs[std::min<ListOffset>(e + kPrefetchSlots, e1 - 1)];
+      __builtin_prefetch(cf + sp);
+      __builtin_prefetch(ct + sp);
       fc[i - i0] += cf[s];
       tc[i - i0] += ct[s];
       if (energy) se[i] += ce[s];

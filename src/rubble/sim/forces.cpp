@@ -557,6 +557,16 @@ template <class Law, bool Energy, class Flush>
   a.n = an;
 }
 
+/// N values of T that a loop writes before it reads them, left uninitialized: an array of a
+/// type with default member initializers (Vec3) is zeroed whole wherever it is declared.
+template <class T, int N> struct Uninit {
+  union Slot {
+    T v;
+    Slot() {}
+  } a[N];
+  T& operator[](int q) { return a[q].v; }
+};
+
 /// Particle i's contacts with the walls of its list; `chunk` is its chunk's index.
 template <class Law, bool Energy, bool Exact>
 [[gnu::always_inline]] inline void wall_contacts(const Bodies bodies, const WallList walls, const PairTable table,
@@ -571,7 +581,7 @@ template <class Law, bool Energy, bool Exact>
   // spring of a contact that just ended to a new one on the same surface (a particle moving
   // from one triangle to the next); pass 3 evaluates the law
   constexpr int kMaxW = 32;
-  Vec3 hcp[kMaxW];
+  Uninit<Vec3, kMaxW> hcp; // (a Vec3 array was zeroed at each call: a 768-byte memset, 2 % of the drum)
   double hd[kMaxW];
   bool hon[kMaxW];
   WallContactFilter filter(bodies.r[i]);
@@ -698,6 +708,9 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   // f and t before the chunk counts as done, where the thread that frees it finds them
   Vec3* const sf = ks.scratch ? ks.scratch + 2 * ch * thread_index() : nullptr;
   Vec3* const st = sf ? sf + ch : nullptr;
+  // each tile particle's sums while its lanes are applied (flush sets the ones it uses; here,
+  // not in the chunk loop, where its initializers cost a 2 KB memset a chunk)
+  Collected<Exact> accq[kTile];
 #pragma omp for schedule(dynamic, 1)
   for (std::size_t chunk = 0; chunk < nc; ++chunk) {
     const Index first = static_cast<Index>(chunk * ch);
@@ -724,7 +737,6 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
     // runs over it, and its results, then each finished particle's walls and sums, are applied
     // in the order of the one-contact loop
     Collected<Exact> acc; // of the particle whose results are being applied
-    Collected<Exact> accq[kTile]; // the same for each particle of a tile
     auto flush = [&] {
       // the apart pairs gathered since the last flush (a loop per particle exited at a
       // different count each time: a mispredicted branch per particle)
