@@ -284,18 +284,35 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
     span(xi.x, g.lo.x, x0, x1);
     span(xi.y, g.lo.y, y0, y1);
     span(xi.z, g.lo.z, z0, z1);
-    auto test = [&](Index j) {
-      if (L == Li && (by_id ? id[j] <= idi : j <= i)) return;
-      if (i >= owned && j >= owned) return; // two ghosts: another rank's pair
+    // each candidate is written at the end of `out`, which moves on only when it is a partner:
+    // branches on the tests were mispredicted at about every other candidate (the order of i
+    // and j within a bucket, and the distance, are as good as random)
+    const bool same_level = L == Li;
+    auto test = [&](Index j, Index* at, std::size_t& m) {
+      const bool after = same_level ? (by_id ? id[j] > idi : j > i) : true;
+      const bool ghosts = i >= owned && j >= owned; // two ghosts: another rank's pair
       const double cut = ri + r[j] + skin;
-      if (norm2(x[j] - xi) < cut * cut) out.push_back(j);
+      const bool near = norm2(x[j] - xi) < cut * cut;
+      at[m] = j;
+      m += (after & !ghosts & near) ? 1 : 0;
+    };
+    // room for `count` more candidates, then the list cut to those kept
+    auto test_range = [&](std::size_t count, auto&& each) {
+      const std::size_t o = out.size();
+      out.resize(o + count);
+      std::size_t m = 0;
+      each(out.data() + o, m);
+      out.resize(o + m);
     };
     const auto cells = static_cast<std::size_t>((x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1));
     // a level with fewer particles than cells to visit (the coarse levels of a wide size range:
     // a crusher's few large lumps) is tested particle by particle; its buckets are contiguous,
     // so are its particles. Which way does not change the list: the caller sorts it
     if (l.count <= 2 * cells) {
-      for (Index s = cell_start[l.offset]; s < cell_start[l.offset + l.mask + 1]; ++s) test(cell_items[s]);
+      const Index s0 = cell_start[l.offset], s1 = cell_start[l.offset + l.mask + 1];
+      test_range(s1 - s0, [&](Index* at, std::size_t& m) {
+        for (Index s = s0; s < s1; ++s) test(cell_items[s], at, m);
+      });
       continue;
     }
     std::size_t nb = 0;
@@ -308,15 +325,18 @@ void pair_candidates(std::size_t i, const ParticleStore& ps, const Grid& g, doub
     // the non-empty buckets first, without a branch (most are empty, and a branch on each was
     // mispredicted about every other bucket), then their particles
     std::array<Index, 27> first, last;
-    std::size_t m = 0;
+    std::size_t m = 0, total = 0;
     for (std::size_t q = 0; q < nb; ++q) {
       const Index a = cell_start[bl[q]], e = cell_start[bl[q] + 1];
       first[m] = a;
       last[m] = e;
+      total += e - a;
       m += e > a ? 1 : 0;
     }
-    for (std::size_t q = 0; q < m; ++q)
-      for (Index s = first[q]; s < last[q]; ++s) test(cell_items[s]);
+    test_range(total, [&](Index* at, std::size_t& kept) {
+      for (std::size_t q = 0; q < m; ++q)
+        for (Index s = first[q]; s < last[q]; ++s) test(cell_items[s], at, kept);
+    });
   }
 }
 
