@@ -7,11 +7,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "rubble/core/error.hpp"
 #include "rubble/geometry/stl.hpp"
 #include "rubble/materials/material.hpp"
 #include "rubble/sim/simulation.hpp"
+#include "rubble/sim/wall_contact.hpp"
 
 namespace {
 
@@ -198,6 +200,52 @@ TEST(Stl, MeshOnARotatingPartSetsUpAndTurns) {
   EXPECT_NEAR(c.x, 0.05 * std::cos(th) + 0.05 * std::sin(th), 1e-12);
   EXPECT_NEAR(c.y, 0.05 * std::sin(th) - 0.05 * std::cos(th), 1e-12);
   EXPECT_TRUE(std::isfinite(s.parts()[1].torque.z));
+}
+
+TEST(WallFilter, PlaneShortcutCountsWhatTheClosestPointCounts) {
+  // WallContactFilter rejects a triangle whose plane is further than r (1 + 1e-9) from the
+  // centre before it looks for the closest point. A lone triangle (no neighbours: every edge
+  // and vertex a boundary) counts exactly where the closest point's gap is in (0, r). Points
+  // all around a tilted triangle, and points over its face at r (1 -+ 1e-12) and r (1 -+ 2e-9)
+  // from its plane, where the shortcut is closest to deciding: the filter must agree at
+  // every one of them (the shortcut's margin is 1e-9 r, rounding is ~1e-15 r).
+  const Vec3 a{0.01, -0.02, 0.003}, b{0.07, 0.01, -0.004}, c{-0.01, 0.05, 0.02};
+  WallElement w;
+  w.kind = WallKind::Triangle;
+  w.point = a, w.b = b, w.c = c;
+  const Vec3 nrm = cross(b - a, c - a);
+  w.normal = (1.0 / norm(nrm)) * nrm;
+  const double r = 0.006;
+  auto reference = [&](Vec3 x) {
+    Vec3 cp;
+    Feature f;
+    const double gap = wall_distance(w, x, cp, f);
+    return gap < r && gap > 0;
+  };
+  auto filter = [&](Vec3 x) {
+    WallContactFilter fl(r);
+    Vec3 cp;
+    double gap;
+    return fl.counts(&w, 0, x, cp, gap, nullptr, nullptr);
+  };
+  std::mt19937_64 gen(20261218);
+  std::uniform_real_distribution<double> u(-0.03, 0.09);
+  int mismatches = 0, counted = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const Vec3 x{u(gen), u(gen), 0.2 * u(gen)};
+    const bool ref = reference(x);
+    counted += ref ? 1 : 0;
+    mismatches += ref != filter(x) ? 1 : 0;
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(counted, 1000); // the box holds contacts of every kind, not only misses
+  const Vec3 centre = (1.0 / 3.0) * (a + b + c);
+  for (const double s : {1 - 2e-9, 1 - 1e-12, 1 + 1e-12, 1 + 2e-9})
+    for (const double side : {1.0, -1.0}) {
+      const Vec3 x = centre + (side * s * r) * w.normal;
+      EXPECT_EQ(filter(x), s < 1) << "at " << s << " r on side " << side;
+      EXPECT_EQ(filter(x), reference(x));
+    }
 }
 
 } // namespace
