@@ -20,6 +20,7 @@ namespace rubble {
 namespace {
 
 constexpr std::size_t kBlock = 1024; // particles per block of the parallel list build
+constexpr std::size_t kMovedBlock = 128; // moved particles per block of a partial build's search
 constexpr int kMaxLevels = NeighborList::Grid::kMaxLevels;
 using Grid = NeighborList::Grid;
 using Level = NeighborList::GridLevel;
@@ -645,17 +646,15 @@ void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vec
   const Index Li = level_of_[i];
   const bool by_id = cfg_.owner_by_id;
   const ParticleId* id = ps.id();
-  auto consider = [&](Index j) {
+  // each candidate is written at the end of `out`, which moves on only for a partner (as in
+  // the build's pair_candidates: a branch on the distance was mispredicted at about every
+  // other candidate); `ok` is false for a candidate that is no partner whatever its distance
+  auto consider = [&](Index j, bool ok, std::pair<Index, Index>* at, std::size_t& m) {
     const double cut = ri + r[j] + skin;
-    if (!(norm2(x0[j] - xi) < cut * cut)) return;
+    const bool near = norm2(x0[j] - xi) < cut * cut;
     const bool j_owns = level_of_[j] < Li || (level_of_[j] == Li && (by_id ? id[j] < id[i] : j < i));
-    if (j_owns) out.emplace_back(j, i);
-    else out.emplace_back(i, j);
-  };
-  // an inserted particle searched in this call with a higher index finds i itself
-  auto consider_inserted = [&](Index j) {
-    if (j == i || (j > i && (j >= first_searched || (searched && (*searched)[j])))) return;
-    consider(j);
+    at[m] = {j_owns ? j : i, j_owns ? i : j};
+    m += (ok & near) ? 1 : 0;
   };
   const Grid& g = grid_;
   for (int L = 0; L < g.nlev; ++L) {
@@ -677,29 +676,44 @@ void NeighborList::new_particle_pairs(const ParticleStore& ps, Index i, std::vec
     }
     const bool all_main = cells >= static_cast<double>(nmain), all_aux = cells >= static_cast<double>(naux);
     const std::size_t b0 = l.offset, b1 = l.offset + l.mask + 1;
+    // hashed cells may collide: a bucket met twice gives its pairs twice, and the callers,
+    // which sort the pairs, drop the repeats (sorting the buckets of every particle to visit
+    // each once cost more)
     if (!all_main || !all_aux) {
       buckets.clear();
       for (std::int64_t cz = lo[2]; cz <= hi[2]; ++cz)
         for (std::int64_t cy = lo[1]; cy <= hi[1]; ++cy)
           for (std::int64_t cx = lo[0]; cx <= hi[0]; ++cx) buckets.push_back(b0 + cell_hash(cx, cy, cz, l.mask));
-      std::sort(buckets.begin(), buckets.end()); // hashed cells may collide: each bucket once
-      buckets.erase(std::unique(buckets.begin(), buckets.end()), buckets.end());
     }
-    // the level's items of one bucket table: all of them, or those of the buckets in reach
+    // the level's items of one bucket table (all of them, or those of the buckets in reach),
+    // each given to `visit` with room for it at the end of `out`
     auto scan = [&](const std::vector<Index>& start, const std::vector<Index>& items, bool all, auto&& visit) {
-      if (all) {
-        for (Index s = start[b0]; s < start[b1]; ++s) visit(items[s]);
-        return;
-      }
-      for (const std::uint64_t b : buckets)
-        for (Index s = start[b]; s < start[b + 1]; ++s) visit(items[s]);
+      std::size_t total = 0;
+      if (all) total = start[b1] - start[b0];
+      else
+        for (const std::uint64_t b : buckets) total += start[b + 1] - start[b];
+      const std::size_t first = out.size();
+      out.resize(first + total);
+      std::pair<Index, Index>* at = out.data() + first;
+      std::size_t m = 0;
+      if (all)
+        for (Index s = start[b0]; s < start[b1]; ++s) visit(items[s], at, m);
+      else
+        for (const std::uint64_t b : buckets)
+          for (Index s = start[b]; s < start[b + 1]; ++s) visit(items[s], at, m);
+      out.resize(first + m);
     };
-    // the grid's particles at their reference positions (kNone: gone, or renewed since)
-    if (nmain > 0) scan(cell_start_, cell_items_, all_main, [&](Index j) {
-        if (j != kNone) consider(j);
+    // the grid's particles at their reference positions (kNone: gone, or renewed since; tested
+    // as i itself, which is no partner)
+    if (nmain > 0) scan(cell_start_, cell_items_, all_main, [&](Index j, std::pair<Index, Index>* at, std::size_t& m) {
+        consider(j != kNone ? j : i, j != kNone, at, m);
       });
-    // the particles inserted or renewed since the build (index_inserted)
-    if (naux > 0) scan(aux_start_, aux_items_, all_aux, consider_inserted);
+    // the particles inserted or renewed since the build (index_inserted); one searched in this
+    // call with a higher index finds i itself
+    if (naux > 0) scan(aux_start_, aux_items_, all_aux, [&](Index j, std::pair<Index, Index>* at, std::size_t& m) {
+        const bool later = j > i && (j >= first_searched || (searched && (*searched)[j]));
+        consider(j, j != i && !later, at, m);
+      });
   }
 }
 
@@ -733,6 +747,7 @@ void NeighborList::insert_new(const ParticleStore& ps, std::span<const WallEleme
   // the added pairs into the lists: an owner's new partners are all new particles, so they
   //    follow its old ones
   std::sort(added.begin(), added.end());
+  added.erase(std::unique(added.begin(), added.end()), added.end()); // (buckets met twice)
   std::vector<Index> nb(n + 1, 0);
   for (std::size_t i = 0; i < nk; ++i) nb[i + 1] = begin_[i + 1] - begin_[i];
   for (const auto& [o, p] : added) nb[o + 1]++;
@@ -866,27 +881,60 @@ void NeighborList::refresh_moved(const ParticleStore& ps, std::span<const WallEl
     inserted_.swap(merged);
   }
   index_inserted(ps);
-  // 2. their pairs, as (owner, partner), and their wall candidates
-  std::vector<std::pair<Index, Index>> added;
-  std::vector<std::uint64_t> buckets;
-  for (const Index i : moved) new_particle_pairs(ps, i, added, buckets, n, &is_moved);
-  std::sort(added.begin(), added.end());
+  // 2. their pairs, as (owner, partner), found in fixed blocks of the moved particles on the
+  //    threads (which pairs are found does not depend on the blocks or on the order), then
+  //    grouped by owner with a counting sort, each owner's partners ascending: what a sort of
+  //    all the pairs gave, without its n log n (a sort and one thread were half of a partial
+  //    build of the drum)
+  const std::size_t nblocks = (moved.size() + kMovedBlock - 1) / kMovedBlock;
+  std::vector<std::vector<std::pair<Index, Index>>> found(nblocks);
+#pragma omp parallel
+  {
+    std::vector<std::uint64_t> buckets;
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t b = 0; b < nblocks; ++b)
+      for (std::size_t k = b * kMovedBlock; k < std::min(moved.size(), (b + 1) * kMovedBlock); ++k)
+        new_particle_pairs(ps, moved[k], found[b], buckets, n, &is_moved);
+  }
+  std::vector<Index> add_begin(n + 1, 0); // owner o's new partners from add_partner[add_begin[o]] on
+  for (const auto& f : found)
+    for (const auto& pr : f) add_begin[pr.first + 1]++;
+  for (std::size_t o = 0; o < n; ++o) add_begin[o + 1] += add_begin[o];
+  std::vector<Index> add_partner(add_begin[n]);
+  {
+    std::vector<Index> at(add_begin.begin(), add_begin.end() - 1);
+    for (const auto& f : found)
+      for (const auto& pr : f) add_partner[at[pr.first]++] = pr.second;
+  }
+  found = {};
+  // each owner's partners ascending, each once (a bucket met twice gave its pairs twice):
+  // add_partner[add_begin[o], add_begin[o] + add_count[o])
+  const auto no = static_cast<std::ptrdiff_t>(n);
+  std::vector<Index> add_count(n);
+#pragma omp parallel for schedule(static, 2048)
+  for (std::ptrdiff_t o = 0; o < no; ++o) {
+    const auto first = add_partner.begin() + add_begin[o], last = add_partner.begin() + add_begin[o + 1];
+    if (last - first > 1) std::sort(first, last);
+    add_count[o] = static_cast<Index>(std::unique(first, last) - first);
+  }
   // 3. the pair lists: every pair without a moved particle as it was, the moved particles'
   //    pairs merged in by partner (lists stay sorted); a pair that stays listed keeps its
-  //    history (its owner is the same: levels, indices and ids did not change)
+  //    history (its owner is the same: levels, indices and ids did not change). Each owner's
+  //    entries are counted, then written, on the threads
   std::vector<Index> nb(n + 1, 0);
-  for (std::size_t o = 0; o < n; ++o) {
-    if (is_moved[o]) continue;
-    Index c = 0;
-    for (Index q = begin_[o]; q < begin_[o + 1]; ++q) c += is_moved[partner_[q]] ? 0 : 1;
+#pragma omp parallel for schedule(static, 2048)
+  for (std::ptrdiff_t o = 0; o < no; ++o) {
+    Index c = add_count[o];
+    if (!is_moved[o])
+      for (Index q = begin_[o]; q < begin_[o + 1]; ++q) c += is_moved[partner_[q]] ? 0 : 1;
     nb[o + 1] = c;
   }
-  for (const auto& pr : added) nb[pr.first + 1]++;
   for (std::size_t o = 0; o < n; ++o) nb[o + 1] += nb[o];
   std::vector<Index> np(nb[n]);
   std::vector<Vec3> ns(nb[n], Vec3{}), nr(epsd ? nb[n] : 0, Vec3{});
-  std::size_t a = 0; // next entry of `added`
-  for (std::size_t o = 0; o < n; ++o) {
+  bool counts_agree = true;
+#pragma omp parallel for schedule(static, 2048) reduction(&& : counts_agree)
+  for (std::ptrdiff_t o = 0; o < no; ++o) {
     Index w = nb[o];
     Index q = begin_[o];
     const Index q1 = begin_[o + 1];
@@ -896,8 +944,8 @@ void NeighborList::refresh_moved(const ParticleStore& ps, std::span<const WallEl
       if (epsd) nr[w] = roll_[from];
       ++w;
     };
-    for (; a < added.size() && added[a].first == o; ++a) {
-      const Index p = added[a].second;
+    for (Index a = add_begin[o]; a < add_begin[o] + add_count[o]; ++a) {
+      const Index p = add_partner[a];
       if (!is_moved[o])
         for (; q < q1 && partner_[q] < p; ++q)
           if (!is_moved[partner_[q]]) take_old(q);
@@ -911,8 +959,9 @@ void NeighborList::refresh_moved(const ParticleStore& ps, std::span<const WallEl
     if (!is_moved[o])
       for (; q < q1; ++q)
         if (!is_moved[partner_[q]]) take_old(q);
-    if (w != nb[o + 1]) throw std::logic_error("NeighborList::refresh_moved: list counts disagree");
+    counts_agree = counts_agree && w == nb[o + 1];
   }
+  if (!counts_agree) throw std::logic_error("NeighborList::refresh_moved: list counts disagree");
   begin_.swap(nb);
   partner_.swap(np);
   shear_.swap(ns);

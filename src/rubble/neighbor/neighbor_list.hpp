@@ -271,7 +271,8 @@ private:
   /// Appends to `out` the (owner, partner) pairs of particle i (new, or renewed by
   /// refresh_moved) with the grid's particles and with the inserted ones, except those searched
   /// in the same call with a higher index, which find i themselves: the particles from
-  /// `first_searched` on, and those `searched` marks (when given).
+  /// `first_searched` on, and those `searched` marks (when given). A pair may come twice (two
+  /// cells in reach that hash to one bucket): the caller sorts the pairs and drops repeats.
   void new_particle_pairs(const ParticleStore& ps, Index i, std::vector<std::pair<Index, Index>>& out,
                           std::vector<std::uint64_t>& buckets, std::size_t first_searched,
                           const std::vector<char>* searched = nullptr) const;
