@@ -89,10 +89,14 @@ int list_materials() {
 int main(int argc, char** argv) {
   // MPI when a launcher started the program (mpirun -np R): ends with main
   rubble::MpiSession mpi(argc, argv);
-  // Big arrays (particle fields, lists) always come from mmap, so memory freed by a list
-  // build or a sort goes back to the system at once; glibc's default threshold grows after
-  // the first large free and then keeps such blocks on the heap, raising the peak RSS.
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+  // Big arrays (particle fields, lists of a large run) come from mmap, so memory freed by a
+  // list build or a sort goes back to the system at once; glibc's default threshold grows after
+  // the first large free and then keeps such blocks on the heap, raising the peak RSS. Below
+  // 8 MB they stay on the heap, and so does up to 8 MB freed at its top: each list build of a
+  // small run (the 20k drum's 2 MB springs) had paid a page fault for every 4 KB of its new
+  // arrays, a tenth of its list phase. The 1M bed's peak went from 374 to 383 B a particle.
+  mallopt(M_MMAP_THRESHOLD, 8 << 20);
+  mallopt(M_TRIM_THRESHOLD, 8 << 20);
   CLI::App app{"rubble: DEM for rock breakage and crushing machines"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("rubble ") + RUBBLE_VERSION);
