@@ -105,8 +105,10 @@ struct ChunkKick {
   double* disp2;             ///< per chunk: the fused drift's largest squared displacement
   /// Integrates chunk c's particles (Simulation::step, simulation.cpp), whose forces and
   /// torques are in fc and tc (the chunk's first particle's at fc[0]): f and t of the store, or
-  /// the force loop's scratch of the chunk.
-  void operator()(std::size_t c, Vec3* fc, Vec3* tc) const;
+  /// the force loop's scratch of the chunk. `clear`: fc and tc are zeroed as they are read (the
+  /// scratch, which the loop's next chunk on this thread finds zero: a pass of its own over it
+  /// at each chunk's start was about 1 % of a step)
+  void operator()(std::size_t c, Vec3* fc, Vec3* tc, bool clear = false) const;
   void operator()(std::size_t c) const { (*this)(c, f + c * chunk_size, t + c * chunk_size); }
 };
 

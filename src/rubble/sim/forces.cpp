@@ -721,7 +721,10 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       out.t = st;
       out.base = first;
     }
-    for (Index i = first; i < end; ++i) out.force<Exact>(i) = out.torque<Exact>(i) = {};
+    // (a thread's scratch is zero already: the kick or the copy to the store that emptied it
+    // zeroed it as it read it)
+    if (!sf)
+      for (Index i = first; i < end; ++i) out.force<Exact>(i) = out.torque<Exact>(i) = {};
     if constexpr (Energy)
       for (Index i = first; i < end; ++i) out.strain_of<Exact>(i) = 0;
     if constexpr (kImplicitRoll)
@@ -806,12 +809,14 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
         }
       }
       if (mine) {
-        (*ks.kick)(chunk, sf, st);
+        (*ks.kick)(chunk, sf, st, true);
       } else {
-        if (sf) { // its sums to the store first, then it counts as done
-          std::copy_n(sf, end - first, c.out.f + first);
-          std::copy_n(st, end - first, c.out.t + first);
-        }
+        if (sf) // its sums to the store first (the scratch left zero), then it counts as done
+          for (Index i = first; i < end; ++i) {
+            c.out.f[i] = sf[i - first];
+            c.out.t[i] = st[i - first];
+            sf[i - first] = st[i - first] = Vec3{};
+          }
 #pragma omp critical(rubble_chunk_kick)
         finish();
       }
@@ -899,6 +904,8 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
     chunk_done_.assign(c.chunks, 0);
     c.kick = {kick, nl_.release_begin(), nl_.release_order(), nl_.release_at(), chunk_done_.data()};
     if (!exact && !dom_) { // one process (MPI: a chunk's ghosts keep their sums in the store)
+      // zero between chunks: every chunk's use of it ends in the kick or the copy that zero it
+      // (what resize adds is zero too)
       force_scratch_.resize(2 * c.chunk_size * team_size());
       chunk_own_.assign(c.chunks, 0);
       c.kick.scratch = force_scratch_.data();

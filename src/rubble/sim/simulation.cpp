@@ -74,7 +74,7 @@ double rayleigh_time(double radius, const Material& m) {
   return M_PI * radius * std::sqrt(m.density / m.shear_modulus()) / (0.1631 * m.poisson_ratio + 0.8766);
 }
 
-void ChunkKick::operator()(std::size_t c, Vec3* fc, Vec3* tc) const {
+void ChunkKick::operator()(std::size_t c, Vec3* fc, Vec3* tc, bool clear) const {
   const std::size_t i0 = c * chunk_size;
   const std::size_t i1 = std::min(owned, (c + 1) * chunk_size); // MPI: ghosts are not integrated here
   double loss = 0; // in this frame: the per-chunk array is shared (no false sharing)
@@ -91,6 +91,7 @@ void ChunkKick::operator()(std::size_t c, Vec3* fc, Vec3* tc) const {
     } else {
       fi = fc[i - i0];
       ti = tc[i - i0];
+      if (clear) fc[i - i0] = tc[i - i0] = Vec3{};
       tr = roll ? roll_mag[i] : 0.0;
     }
     half_kick(vi, wi, fi, ti, inv_mass[i], inv_inertia[i], hdt, g);
