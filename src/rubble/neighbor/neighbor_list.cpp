@@ -99,44 +99,68 @@ void NeighborList::build(const ParticleStore& ps, std::span<const WallElement> w
   stats_.cross_slots = cross_f_.size();
 }
 
-void NeighborList::keep_wall_entries(std::size_t i, bool epsd) {
-  for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k) {
-    const Vec3 rl = epsd && !wroll_.empty() ? wroll_[k] : Vec3{};
-    if (wshear_[k] == Vec3{} && rl == Vec3{}) continue;
-    old_welem_.push_back(welem_[k]);
-    old_wid_.push_back(wid_[k]);
-    old_wshear_.push_back(wshear_[k]);
-    if (epsd) old_wroll_.push_back(rl);
-  }
-  old_wbegin_[i + 1] = static_cast<Index>(old_welem_.size());
-}
-
 void NeighborList::keep_active_history() {
   // Only pairs with a history (in contact) matter for the carry-over. Keeping just those,
   // in the same CSR shape, roughly halves what the old generation holds during a build.
+  // Each particle's kept entries are counted, then copied, on the threads (one thread with
+  // push_back, and a branch on each spring that was mispredicted at about every other
+  // entry, took a fifth of the drum's builds).
   const std::size_t n = begin_.empty() ? 0 : begin_.size() - 1;
   // from the configuration, not from roll_: with no particle pairs roll_ is empty while the
   // wall contacts still hold rolling springs
   const bool epsd = cfg_.rolling_history;
+  const bool pair_roll = epsd && !roll_.empty(), wall_roll = epsd && !wroll_.empty();
+  auto active = [](const std::vector<Vec3>& shear, const std::vector<Vec3>& roll, bool with_roll, Index k) {
+    return !(shear[k] == Vec3{}) || (with_roll && !(roll[k] == Vec3{}));
+  };
   old_begin_.assign(n + 1, 0);
   old_wbegin_.assign(n + 1, 0);
-  old_partner_.clear();
-  old_shear_.clear();
-  old_roll_.clear();
-  old_welem_.clear();
-  old_wid_.clear();
-  old_wshear_.clear();
-  old_wroll_.clear();
+  const auto ni = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static, 2048)
+  for (std::ptrdiff_t i = 0; i < ni; ++i) {
+    Index c = 0, wc = 0;
+    for (Index k = begin_[i]; k < begin_[i + 1]; ++k) c += active(shear_, roll_, pair_roll, k) ? 1 : 0;
+    for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k) wc += active(wshear_, wroll_, wall_roll, k) ? 1 : 0;
+    old_begin_[i + 1] = c;
+    old_wbegin_[i + 1] = wc;
+  }
   for (std::size_t i = 0; i < n; ++i) {
+    old_begin_[i + 1] += old_begin_[i];
+    old_wbegin_[i + 1] += old_wbegin_[i];
+  }
+  const std::size_t np = n > 0 ? old_begin_[n] : 0, nw = n > 0 ? old_wbegin_[n] : 0;
+  old_partner_.assign(np, 0);
+  old_shear_.assign(np, Vec3{});
+  old_roll_.assign(epsd ? np : 0, Vec3{});
+  old_welem_.assign(nw, 0);
+  old_wid_.assign(nw, 0);
+  old_wshear_.assign(nw, Vec3{});
+  old_wroll_.assign(epsd ? nw : 0, Vec3{});
+#pragma omp parallel for schedule(static, 2048)
+  for (std::ptrdiff_t i = 0; i < ni; ++i) {
+    // each entry is written at the end of the particle's range, which moves on only when it
+    // is kept (the range has room: the count above)
+    Index o = old_begin_[i];
     for (Index k = begin_[i]; k < begin_[i + 1]; ++k) {
-      const Vec3 rl = epsd && !roll_.empty() ? roll_[k] : Vec3{};
-      if (shear_[k] == Vec3{} && rl == Vec3{}) continue;
-      old_partner_.push_back(partner_[k]);
-      old_shear_.push_back(shear_[k]);
-      if (epsd) old_roll_.push_back(rl);
+      const bool keep = active(shear_, roll_, pair_roll, k);
+      if (o < old_begin_[i + 1]) {
+        old_partner_[o] = partner_[k];
+        old_shear_[o] = shear_[k];
+        if (epsd) old_roll_[o] = pair_roll ? roll_[k] : Vec3{};
+      }
+      o += keep ? 1 : 0;
     }
-    old_begin_[i + 1] = static_cast<Index>(old_partner_.size());
-    keep_wall_entries(i, epsd);
+    Index w = old_wbegin_[i];
+    for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k) {
+      const bool keep = active(wshear_, wroll_, wall_roll, k);
+      if (w < old_wbegin_[i + 1]) {
+        old_welem_[w] = welem_[k];
+        old_wid_[w] = wid_[k];
+        old_wshear_[w] = wshear_[k];
+        if (epsd) old_wroll_[w] = wall_roll ? wroll_[k] : Vec3{};
+      }
+      w += keep ? 1 : 0;
+    }
   }
   if (n == 0) old_begin_.clear(); // "no previous build"
   release(begin_, partner_, wbegin_, welem_, wid_);
@@ -420,11 +444,17 @@ void NeighborList::find_walls(Vec3 x, double r, double extra, std::span<const Wa
     for (std::size_t w = 0; w < walls.size(); ++w)
       if (!parts || (*parts)[walls[w].part]) scratch.push_back(static_cast<Index>(w));
   }
+  // a triangle whose plane is further than r + skin (with a margin far above the rounding of
+  // either distance) is further than that itself: no closest point needed (the force loop's
+  // WallContactFilter does the same)
+  const double plane_reach = (r + skin) * (1 + 1e-9);
   for (const Index w : scratch) {
+    const WallElement& we = walls[w];
+    if (we.kind == WallKind::Triangle && std::fabs(dot(x - we.point, we.normal)) > plane_reach) continue;
     Vec3 c;
     Feature f;
-    const double d = wall_distance(walls[w], x, c, f);
-    if (wall_candidate(walls[w], d, r, skin)) out.push_back(w);
+    const double d = wall_distance(we, x, c, f);
+    if (wall_candidate(we, d, r, skin)) out.push_back(w);
   }
 }
 

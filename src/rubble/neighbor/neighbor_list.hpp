@@ -283,8 +283,6 @@ private:
   /// candidates go into the lists (the grid rebuilt first if the last build let it go).
   void insert_new(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
                   std::size_t nk);
-  /// Appends particle i's wall contacts that hold history to the old_w* arrays.
-  void keep_wall_entries(std::size_t i, bool epsd);
   /// The pair and wall candidates of every particle (CSR begin_/partner_, wbegin_/welem_/wid_)
   /// from a multi-level hashed grid, searched in fixed blocks of particles.
   void find_pairs(const ParticleStore& ps, std::span<const WallElement> walls, const WallIndex& index,
