@@ -9,7 +9,8 @@
 # Variables: SHARED (default <repo>/../shared), RUBBLE (build/bin/rubble), STEPS (2000),
 #   POLY_STEPS (STEPS/2), WARMUP (10, rubble beds; bed.lig has its own 10; the drum has none on
 #   either side), CORES ("1 2": rubble threads = LIGGGHTS MPI ranks), CASES ("beds poly30
-#   rolling drum"; also poly10), REPEAT (1), OUTDIR (build/bench).
+#   rolling drum"; also poly10), BED_SIZES (the beds of "beds": "10k 50k 200k"), REPEAT (1),
+#   OUTDIR (build/bench).
 set -euo pipefail
 # shellcheck source=bench/lib.sh
 source "$(dirname "$0")/lib.sh"
@@ -19,6 +20,7 @@ POLY_STEPS=${POLY_STEPS:-$((STEPS / 2))}
 WARMUP=${WARMUP:-10}
 CORES=${CORES:-1 2}
 CASES=${CASES:-beds poly30 rolling drum}
+BED_SIZES=${BED_SIZES:-10k 50k 200k}
 [ "$POLY_STEPS" -ge 1 ] || POLY_STEPS=1
 has() { [[ " $CASES " == *" $1 "* ]]; }
 
@@ -68,7 +70,7 @@ both() { # label file cores steps rolling [case bed|drum]
 
 for c in $CORES; do
   if has beds; then
-    for b in 10k 50k 200k; do both "bed_$b" "$BEDS/bed_$b.xyz.gz" "$c" "$STEPS" off; done
+    for b in $BED_SIZES; do both "bed_$b" "$BEDS/bed_$b.xyz.gz" "$c" "$STEPS" off; done
   fi
   if has poly30; then both "poly30_50k" "$BEDS/poly30_50k.xyz.gz" "$c" "$POLY_STEPS" off; fi
   if has poly10; then both "poly10_50k" "$BEDS/poly10_50k.xyz.gz" "$c" "$POLY_STEPS" off; fi
