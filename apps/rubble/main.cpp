@@ -1,9 +1,11 @@
 // rubble: discrete element method for rock breakage and crushing machines.
 #include <cstdio>
 #include <malloc.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <string>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -86,7 +88,30 @@ int list_materials() {
 }
 } // namespace
 
+/// Large arrays on transparent huge pages. glibc asks the kernel for them (madvise) only when
+/// its tunable says so, and reads tunables at start-up alone: so the program starts itself once
+/// more with `glibc.malloc.hugetlb=1` added to GLIBC_TUNABLES, unless that tunable is set
+/// already (to anything) or RUBBLE_HUGEPAGES=0. With the kernel's THP mode "madvise" (Debian's
+/// default) a 200k bed then ran 1.5 % faster on one thread and 4.5 % on two (fewer TLB misses on
+/// the partners' positions and the springs; docs/benchmarks.md, session 5). Nothing changes when
+/// the kernel has THP off, and a failed exec goes on as before. Before MPI starts, so a rank is
+/// replaced before its launcher's library sees it.
+static void exec_with_huge_pages(char** argv) {
+  const char* off = std::getenv("RUBBLE_HUGEPAGES");
+  if (off && std::string(off) == "0") return;
+  const char* tun = std::getenv("GLIBC_TUNABLES");
+  const std::string have = tun ? tun : "";
+  if (have.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  const std::string set = have.empty() ? "glibc.malloc.hugetlb=1" : have + ":glibc.malloc.hugetlb=1";
+  if (setenv("GLIBC_TUNABLES", set.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // (only when exec failed) as before, without the tunable
+  if (tun) setenv("GLIBC_TUNABLES", tun, 1);
+  else unsetenv("GLIBC_TUNABLES");
+}
+
 int main(int argc, char** argv) {
+  exec_with_huge_pages(argv);
   // MPI when a launcher started the program (mpirun -np R): ends with main
   rubble::MpiSession mpi(argc, argv);
   // Big arrays (particle fields, lists of a large run) come from mmap, so memory freed by a
