@@ -136,31 +136,34 @@ void NeighborList::keep_active_history() {
   old_wid_.assign(nw, 0);
   old_wshear_.assign(nw, Vec3{});
   old_wroll_.assign(epsd ? nw : 0, Vec3{});
-#pragma omp parallel for schedule(static, 2048)
-  for (std::ptrdiff_t i = 0; i < ni; ++i) {
-    // each entry is written at the end of the particle's range, which moves on only when it
-    // is kept (the range has room: the count above)
-    Index o = old_begin_[i];
-    for (Index k = begin_[i]; k < begin_[i + 1]; ++k) {
-      const bool keep = active(shear_, roll_, pair_roll, k);
-      if (o < old_begin_[i + 1]) {
-        old_partner_[o] = partner_[k];
-        old_shear_[o] = shear_[k];
-        if (epsd) old_roll_[o] = pair_roll ? roll_[k] : Vec3{};
-      }
+  // entries [k0, k1) into [o, o1): each is written at the end, which moves on only when it is
+  // kept (the range has room: the counts above)
+  auto compact = [](Index k0, Index k1, Index o, Index o1, auto&& kept, auto&& copy) {
+    for (Index k = k0; k < k1; ++k) {
+      const bool keep = kept(k);
+      if (o < o1) copy(o, k);
       o += keep ? 1 : 0;
     }
-    Index w = old_wbegin_[i];
-    for (Index k = wbegin_[i]; k < wbegin_[i + 1]; ++k) {
-      const bool keep = active(wshear_, wroll_, wall_roll, k);
-      if (w < old_wbegin_[i + 1]) {
-        old_welem_[w] = welem_[k];
-        old_wid_[w] = wid_[k];
-        old_wshear_[w] = wshear_[k];
-        if (epsd) old_wroll_[w] = wall_roll ? wroll_[k] : Vec3{};
-      }
-      w += keep ? 1 : 0;
-    }
+  };
+#pragma omp parallel for schedule(static, 2048)
+  for (std::ptrdiff_t i = 0; i < ni; ++i) {
+    compact(
+        begin_[i], begin_[i + 1], old_begin_[i], old_begin_[i + 1],
+        [&](Index k) { return active(shear_, roll_, pair_roll, k); },
+        [&](Index o, Index k) {
+          old_partner_[o] = partner_[k];
+          old_shear_[o] = shear_[k];
+          if (epsd) old_roll_[o] = pair_roll ? roll_[k] : Vec3{};
+        });
+    compact(
+        wbegin_[i], wbegin_[i + 1], old_wbegin_[i], old_wbegin_[i + 1],
+        [&](Index k) { return active(wshear_, wroll_, wall_roll, k); },
+        [&](Index w, Index k) {
+          old_welem_[w] = welem_[k];
+          old_wid_[w] = wid_[k];
+          old_wshear_[w] = wshear_[k];
+          if (epsd) old_wroll_[w] = wall_roll ? wroll_[k] : Vec3{};
+        });
   }
   if (n == 0) old_begin_.clear(); // "no previous build"
   release(begin_, partner_, wbegin_, welem_, wid_);
