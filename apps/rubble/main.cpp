@@ -86,7 +86,6 @@ int list_materials() {
     }
   return 0;
 }
-} // namespace
 
 /// Large arrays on transparent huge pages. glibc asks the kernel for them (madvise) only when
 /// its tunable says so, and reads tunables at start-up alone: so the program starts itself once
@@ -96,7 +95,7 @@ int list_materials() {
 /// the partners' positions and the springs; docs/benchmarks.md, session 5). Nothing changes when
 /// the kernel has THP off, and a failed exec goes on as before. Before MPI starts, so a rank is
 /// replaced before its launcher's library sees it.
-static void exec_with_huge_pages(char** argv) {
+void exec_with_huge_pages(char** argv) {
   const char* off = std::getenv("RUBBLE_HUGEPAGES");
   if (off && std::string(off) == "0") return;
   const char* tun = std::getenv("GLIBC_TUNABLES");
@@ -109,6 +108,7 @@ static void exec_with_huge_pages(char** argv) {
   if (tun) setenv("GLIBC_TUNABLES", tun, 1);
   else unsetenv("GLIBC_TUNABLES");
 }
+} // namespace
 
 int main(int argc, char** argv) {
   exec_with_huge_pages(argv);

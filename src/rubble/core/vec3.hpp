@@ -12,6 +12,18 @@ struct Vec3 {
   double x = 0, y = 0, z = 0;
 };
 
+/// N values of T that their user writes before it reads them, left uninitialized: an array of a
+/// type with default member initializers (Vec3) is zeroed whole wherever it is declared, which
+/// cost a memset in every call of the force loop's wall contacts.
+template <class T, int N> struct Uninit {
+  union Slot {
+    T v;
+    RUBBLE_HD Slot() {}
+  } a[N];
+  RUBBLE_HD T& operator[](int q) { return a[q].v; }
+  RUBBLE_HD const T& operator[](int q) const { return a[q].v; }
+};
+
 RUBBLE_HD Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 RUBBLE_HD Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 RUBBLE_HD Vec3 operator-(Vec3 a) { return {-a.x, -a.y, -a.z}; }

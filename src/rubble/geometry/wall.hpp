@@ -10,6 +10,8 @@
 /// that a contact on an edge or a vertex is counted once, and only where it is the closest
 /// feature of the whole surface (see edge_contact_valid in sim/wall_contact.hpp).
 /// Elements belong to a machine `part` (0: fixed); a part's motion moves its elements.
+#include <cmath>
+
 #include "rubble/core/types.hpp"
 #include "rubble/core/vec3.hpp"
 
@@ -121,6 +123,14 @@ RUBBLE_HD double wall_distance(const WallElement& w, Vec3 x, Vec3& closest, Feat
 RUBBLE_HD double wall_distance(const WallElement& w, Vec3 x, Vec3& closest, Feature& feature) {
   int which;
   return wall_distance(w, x, closest, feature, which);
+}
+
+/// Whether x lies further than `reach` from the plane of triangle w, by more than a margin
+/// (1e-9 reach) far above the rounding of this distance and of wall_distance's: x is then
+/// further than reach from the triangle, and its closest point need not be sought (false for
+/// a plane). The force loop's contact filter and the lists' wall candidates both test it.
+RUBBLE_HD bool beyond_triangle_plane(const WallElement& w, Vec3 x, double reach) {
+  return w.kind == WallKind::Triangle && std::fabs(dot(x - w.point, w.normal)) > (1.0 + 1e-9) * reach;
 }
 
 /// Whether a sphere of radius r at gap `gap` (from wall_distance) touches the element: a

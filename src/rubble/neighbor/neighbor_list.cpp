@@ -447,13 +447,9 @@ void NeighborList::find_walls(Vec3 x, double r, double extra, std::span<const Wa
     for (std::size_t w = 0; w < walls.size(); ++w)
       if (!parts || (*parts)[walls[w].part]) scratch.push_back(static_cast<Index>(w));
   }
-  // a triangle whose plane is further than r + skin (with a margin far above the rounding of
-  // either distance) is further than that itself: no closest point needed (the force loop's
-  // WallContactFilter does the same)
-  const double plane_reach = (r + skin) * (1 + 1e-9);
   for (const Index w : scratch) {
     const WallElement& we = walls[w];
-    if (we.kind == WallKind::Triangle && std::fabs(dot(x - we.point, we.normal)) > plane_reach) continue;
+    if (beyond_triangle_plane(we, x, r + skin)) continue; // no candidate, without its closest point
     Vec3 c;
     Feature f;
     const double d = wall_distance(we, x, c, f);

@@ -557,16 +557,6 @@ template <class Law, bool Energy, class Flush>
   a.n = an;
 }
 
-/// N values of T that a loop writes before it reads them, left uninitialized: an array of a
-/// type with default member initializers (Vec3) is zeroed whole wherever it is declared.
-template <class T, int N> struct Uninit {
-  union Slot {
-    T v;
-    Slot() {}
-  } a[N];
-  T& operator[](int q) { return a[q].v; }
-};
-
 /// Particle i's contacts with the walls of its list; `chunk` is its chunk's index.
 template <class Law, bool Energy, bool Exact>
 [[gnu::always_inline]] inline void wall_contacts(const Bodies bodies, const WallList walls, const PairTable table,

@@ -13,8 +13,6 @@
 ///     none at its face, and then only for the triangle of lowest index.
 /// So a sphere rolling over the shared edge of two coplanar triangles feels one contact and
 /// no bump; across a convex edge the force follows the distance to the edge, continuously.
-#include <cmath>
-
 #include "rubble/core/types.hpp"
 #include "rubble/geometry/wall.hpp"
 
@@ -70,17 +68,13 @@ public:
   RUBBLE_HD bool counts(const WallElement* wall, Index e, Vec3 x, Vec3& cp, double& gap, const Index* vb,
                         const Index* vi) {
     const WallElement& we = wall[e];
-    if (we.kind == WallKind::Triangle) {
-      // a centre further than r from the triangle's plane is further from the triangle: the
-      // closest point (branches that a curved mesh's neighbouring facets mispredict) is not
-      // needed. Half of the drum's wall entries end here. The margin (1e-9 r) is far above the
-      // rounding of either distance, so no entry that the closest point would count ends here.
-      const double plane = dot(x - we.point, we.normal);
-      if (std::fabs(plane) > kPlaneMargin * r_) {
-        gap = std::fabs(plane); // (a lower bound: the entry does not count)
-        cp = x - plane * we.normal;
-        return false;
-      }
+    // a triangle whose plane lies beyond r is no contact, without the closest point (whose
+    // branches a curved mesh's neighbouring facets mispredict): half of the drum's wall
+    // entries end here
+    if (beyond_triangle_plane(we, x, r_)) {
+      gap = r_; // (the gap exceeds r: not a contact)
+      cp = x;
+      return false;
     }
     Feature feat;
     int which;
@@ -89,9 +83,9 @@ public:
     if (on && we.kind == WallKind::Triangle) {
       if (feat != Feature::Face) on = feature_counts(wall, e, feat, which, x, cp, tol2_, vb, vi);
       for (int q = 0; q < nseen_ && on; ++q)
-        if (seen_group_[q] == we.group && norm2(Vec3{seen_x_[q], seen_y_[q], seen_z_[q]} - cp) <= same2_) on = false;
+        if (seen_group_[q] == we.group && norm2(seen_point_[q] - cp) <= same2_) on = false;
       if (on && nseen_ < kSeen) {
-        seen_x_[nseen_] = cp.x, seen_y_[nseen_] = cp.y, seen_z_[nseen_] = cp.z;
+        seen_point_[nseen_] = cp;
         seen_group_[nseen_++] = we.group;
       }
     }
@@ -100,11 +94,10 @@ public:
 
 private:
   static constexpr int kSeen = 8;
-  static constexpr double kPlaneMargin = 1.0 + 1e-9;
   double r_, tol2_, same2_;
   // the points counted so far, [0, nseen_) (uninitialized beyond: the filter is built for
-  // every particle with wall entries, and zeroing Vec3s cost a memset each time)
-  double seen_x_[kSeen], seen_y_[kSeen], seen_z_[kSeen];
+  // every particle with wall entries)
+  Uninit<Vec3, kSeen> seen_point_;
   std::uint32_t seen_group_[kSeen];
   int nseen_ = 0;
 };
