@@ -13,23 +13,15 @@
 
 #include "commands.hpp"
 #include "rubble/core/error.hpp"
+#include "rubble/core/threads.hpp"
 #include "rubble/materials/material.hpp"
 #include "rubble/parallel/comm.hpp"
 #include "rubble/sim/simulation.hpp"
 
-#ifdef RUBBLE_HAVE_OPENMP
-#include <omp.h>
-#endif
-
 namespace rubble::app {
 int set_threads(int n) {
-#ifdef RUBBLE_HAVE_OPENMP
-  if (n > 0) omp_set_num_threads(n);
-  return omp_get_max_threads();
-#else
-  (void)n;
-  return 1;
-#endif
+  threads::set_team_size(n);
+  return static_cast<int>(threads::team_size());
 }
 } // namespace rubble::app
 

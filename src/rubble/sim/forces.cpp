@@ -15,35 +15,16 @@
 #include "rubble/contact/law_table.hpp"
 #include "rubble/contact/sibling.hpp"
 #include "rubble/core/fixed_point.hpp"
+#include "rubble/core/threads.hpp"
 #include "rubble/sim/chunk_kick.hpp"
 #include "rubble/sim/simulation.hpp"
 #include "rubble/sim/wall_contact.hpp"
 #include "rubble/sim/young_fragments.hpp"
 
-#ifdef RUBBLE_HAVE_OPENMP
-#include <omp.h>
-#endif
 
 namespace rubble {
 
 namespace {
-
-/// This thread's number in the force loop's team (0 without OpenMP).
-inline std::size_t thread_index() {
-#ifdef RUBBLE_HAVE_OPENMP
-  return static_cast<std::size_t>(omp_get_thread_num());
-#else
-  return 0;
-#endif
-}
-/// The most threads the force loop's parallel region will have (1 without OpenMP).
-inline std::size_t team_size() {
-#ifdef RUBBLE_HAVE_OPENMP
-  return static_cast<std::size_t>(omp_get_max_threads());
-#else
-  return 1;
-#endif
-}
 
 /// What one particle collects from its contacts before it is written back: in doubles, or
 /// (`exact_sums`) in fixed point, whose sums do not depend on the order of the terms
@@ -696,7 +677,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   // end frees it (one level of the grid, the chunks before it done), this thread integrates it
   // from there at once, and its lines never leave the core's cache; else they go to the store's
   // f and t before the chunk counts as done, where the thread that frees it finds them
-  Vec3* const sf = ks.scratch ? ks.scratch + 2 * ch * thread_index() : nullptr;
+  Vec3* const sf = ks.scratch ? ks.scratch + 2 * ch * threads::index() : nullptr;
   Vec3* const st = sf ? sf + ch : nullptr;
   // each tile particle's sums while its lanes are applied (flush sets the ones it uses; here,
   // not in the chunk loop, where its initializers cost a 2 KB memset a chunk)
@@ -896,7 +877,7 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
     if (!exact && !dom_) { // one process (MPI: a chunk's ghosts keep their sums in the store)
       // zero between chunks: every chunk's use of it ends in the kick or the copy that zero it
       // (what resize adds is zero too)
-      force_scratch_.resize(2 * c.chunk_size * team_size());
+      force_scratch_.resize(2 * c.chunk_size * threads::team_size());
       chunk_own_.assign(c.chunks, 0);
       c.kick.scratch = force_scratch_.data();
       c.kick.own = chunk_own_.data();

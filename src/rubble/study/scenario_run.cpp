@@ -15,14 +15,12 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 #include <zlib.h>
-#ifdef RUBBLE_HAVE_OPENMP
-#include <omp.h>
-#endif
 
 #include "rubble/analysis/size_distribution.hpp"
 #include "rubble/analysis/stabilisation.hpp"
 #include "rubble/contact/pair_params.hpp"
 #include "rubble/core/error.hpp"
+#include "rubble/core/threads.hpp"
 #include "rubble/geometry/generator_table.hpp"
 #include "rubble/geometry/obj.hpp"
 #include "rubble/geometry/stl.hpp"
@@ -38,15 +36,6 @@ namespace rubble {
 namespace fs = std::filesystem;
 
 namespace {
-
-/// The OpenMP threads of the parallel regions that follow (the ThreadGovernor's choice).
-void set_omp_threads(int n) {
-#ifdef RUBBLE_HAVE_OPENMP
-  omp_set_num_threads(n);
-#else
-  (void)n;
-#endif
-}
 
 constexpr char kMagic[8] = {'R', 'U', 'B', 'C', 'K', 'P', 'T', '1'};
 constexpr std::uint32_t kFormat = 6; // 2: fines ledger as a size distribution, events by generation; 3: named fingerprint parts; 4: the energy replacements took (timeseries, simulation); 5: the list's levels of radii (updates without a build); 6: partial builds (their count, the particles renewed since the build)
@@ -713,7 +702,7 @@ RunResult ScenarioRun::run() {
     if (governor_.max_threads() > 1) {
       const int t = governor_.after_step(static_cast<double>(sim_->particles().size()),
                                          std::chrono::duration<double>(now - t0).count());
-      if (t != threads_now) set_omp_threads(threads_now = t);
+      if (t != threads_now) threads::set_team_size(threads_now = t);
     }
     // Simulation::step() ends with the hook and, when it replaced particles, one list
     // rebuild for all of them: the time from the hook's return to here is that rebuild
@@ -762,7 +751,7 @@ RunResult ScenarioRun::run() {
   }
   if (tty && !quiet) fmt::print("\n");
   if (sim_->distributed()) ps_sum = static_cast<double>(sim_->sum_ranks(static_cast<std::uint64_t>(ps_sum)));
-  if (threads_now != governor_.max_threads()) set_omp_threads(governor_.max_threads());
+  if (threads_now != governor_.max_threads()) threads::set_team_size(governor_.max_threads());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_tables();
   if (stopped) {
