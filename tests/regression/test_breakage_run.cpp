@@ -246,7 +246,9 @@ TEST(BreakageRun, PartialBuildsGiveTheBitsOfFullBuildsWithExactSums) {
   const std::size_t lists = a.col("list_builds");
   for (std::size_t k = 0; k < a.rows.size(); ++k)
     for (std::size_t c = 0; c < a.header.size(); ++c)
-      if (c != lists) ASSERT_EQ(a.rows[k][c], b.rows[k][c]) << a.header[c] << " at row " << k;
+      if (c != lists) {
+        ASSERT_EQ(a.rows[k][c], b.rows[k][c]) << a.header[c] << " at row " << k;
+      }
   EXPECT_TRUE(read_bytes(dir.file("on/psd.csv")) == read_bytes(dir.file("off/psd.csv")));
 }
 

@@ -318,7 +318,9 @@ cores: 2
   const Csv ev = read_csv(out + "/evaluations.csv");
   ASSERT_EQ(ev.rows.size(), 3u);
   for (std::size_t k = 0; k < 3; ++k)
-    if (ev.num(k, "E") != 1.5e8) EXPECT_GT(ev.num(k, "objective"), 0.0) << ev.num(k, "E");
+    if (ev.num(k, "E") != 1.5e8) {
+      EXPECT_GT(ev.num(k, "objective"), 0.0) << ev.num(k, "E");
+    }
 }
 
 TEST(Calibration, CalibrateResumesAndWritesItsOutputs) {

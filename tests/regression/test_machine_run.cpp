@@ -113,7 +113,9 @@ TEST(MachineRun, HammerCrusherAndJawCrusherRunWithBalancedMass) {
       // by 0.3 s the rotor is at speed: the hammers stand out radially (pin friction damped
       // the swing they started with at rest); 0.35 rad allows for blows of the rocks
       for (const auto& p : s["parts"])
-        if (p["kind"] == "hinged") EXPECT_LT(std::fabs(p["angle_rad"].get<double>()), 0.35) << p["name"];
+        if (p["kind"] == "hinged") {
+          EXPECT_LT(std::fabs(p["angle_rad"].get<double>()), 0.35) << p["name"];
+        }
     } else {
       // the moving jaw crushes: it does work, and ore leaves through the outlet
       EXPECT_GT(s["parts"][1]["drive_energy_J"].get<double>(), 10) << "the moving jaw did no work";

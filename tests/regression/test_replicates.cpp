@@ -32,7 +32,9 @@ TEST(Replicates, RunsWithSuccessiveSeedsAndAveragesTheFigures) {
   double var = 0;
   for (double m : mass) var += (m - mean) * (m - mean);
   EXPECT_NEAR(f["mean"].get<double>(), mean, 1e-15 * mean);
-  if (var > 0) EXPECT_NEAR(f["stddev"].get<double>(), std::sqrt(var / 2), 1e-9 * mean);
+  if (var > 0) {
+    EXPECT_NEAR(f["stddev"].get<double>(), std::sqrt(var / 2), 1e-9 * mean);
+  }
   EXPECT_EQ(f["n"].get<int>(), 3);
 }
 

@@ -160,7 +160,9 @@ TEST_P(NeighborBruteForce, PolydisperseCloudMatchesAllPairsSearch) {
       ASSERT_LT(c, nc);
       ++seen[c];
       EXPECT_EQ(want_at[c], p) << "chunk " << c;
-      if (q > nl.release_begin()[p]) EXPECT_LT(nl.release_order()[q - 1], c);
+      if (q > nl.release_begin()[p]) {
+        EXPECT_LT(nl.release_order()[q - 1], c);
+      }
     }
   }
   for (std::size_t c = 0; c < nc; ++c) {

@@ -113,7 +113,9 @@ PileRun pile_run(bool single_steps, std::size_t every, RollingModel rolling) {
     s.run(kSteps, [&](std::size_t) { ++calls; }, every);
   else
     s.run(kSteps);
-  if (every > 0) EXPECT_EQ(calls, (kSteps + every - 1) / every); // and one at the end
+  if (every > 0) { // and one at the end
+    EXPECT_EQ(calls, (kSteps + every - 1) / every);
+  }
   return {state_by_id(s), s.neighbors().stats().builds, s.diagnostics()};
 }
 

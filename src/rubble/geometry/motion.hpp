@@ -66,10 +66,10 @@ enum class MotionKind : unsigned char {
 struct MotionLaw {
   MotionKind kind = MotionKind::Rotation;
   Vec3 axis{0, 0, 1};     ///< unit vector
-  Vec3 point;             ///< rotation/swing: a point on the axis [m]
+  Vec3 point{};           ///< rotation/swing: a point on the axis [m]
   double rate = 0;        ///< rotation: angular velocity [rad/s] (signed, right hand about axis)
   double ramp = 0;        ///< rotation: time to reach `rate` from rest [s]
-  Vec3 velocity;          ///< translation [m/s]
+  Vec3 velocity{};        ///< translation [m/s]
   double amplitude = 0;   ///< oscillation [m]
   double frequency = 0;   ///< oscillation, swing [Hz]
   double phase = 0;       ///< oscillation, swing [rad]
