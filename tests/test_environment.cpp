@@ -4,18 +4,12 @@
 // (test::ScopedThreads).
 #include <gtest/gtest.h>
 
-#ifdef RUBBLE_HAVE_OPENMP
-#include <omp.h>
-#endif
+#include "rubble/core/threads.hpp"
 
 namespace {
 
 class OneThreadPerTest : public ::testing::EmptyTestEventListener {
-  void OnTestStart(const ::testing::TestInfo&) override {
-#ifdef RUBBLE_HAVE_OPENMP
-    omp_set_num_threads(1);
-#endif
-  }
+  void OnTestStart(const ::testing::TestInfo&) override { rubble::threads::set_team_size(1); }
 };
 
 const bool kRegistered = [] {

@@ -6,10 +6,7 @@
 #include <numbers>
 #include <string>
 
-#ifdef RUBBLE_HAVE_OPENMP
-#include <omp.h>
-#endif
-
+#include "rubble/core/threads.hpp"
 #include "rubble/materials/material.hpp"
 #include "rubble/sim/simulation.hpp"
 
@@ -24,24 +21,13 @@ namespace rubble::test {
 /// Without OpenMP it does nothing (the code then runs serially whatever is asked).
 class ScopedThreads {
 public:
-  explicit ScopedThreads(int n) {
-#ifdef RUBBLE_HAVE_OPENMP
-    old_ = omp_get_max_threads();
-    omp_set_num_threads(n);
-#else
-    (void)n;
-#endif
-  }
-  ~ScopedThreads() {
-#ifdef RUBBLE_HAVE_OPENMP
-    omp_set_num_threads(old_);
-#endif
-  }
+  explicit ScopedThreads(int n) : old_(static_cast<int>(threads::team_size())) { threads::set_team_size(n); }
+  ~ScopedThreads() { threads::set_team_size(old_); }
   ScopedThreads(const ScopedThreads&) = delete;
   ScopedThreads& operator=(const ScopedThreads&) = delete;
 
 private:
-  int old_ = 1;
+  int old_;
 };
 
 /// A table with one material `name` that interacts with itself with {e, mu_s, mu_r}.

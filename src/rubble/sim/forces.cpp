@@ -21,7 +21,6 @@
 #include "rubble/sim/wall_contact.hpp"
 #include "rubble/sim/young_fragments.hpp"
 
-
 namespace rubble {
 
 namespace {

@@ -14,7 +14,7 @@
 /// changes them. The cost is the exploring windows at the slower count: one of
 /// 0.5 s every 15 s at first (3 %), every 120 s in a steady state (0.4 %).
 ///
-/// The governor only decides; the caller sets the count (omp_set_num_threads). The clock is
+/// The governor only decides; the caller sets the count (threads::set_team_size). The clock is
 /// passed in, so the decisions are tested without one.
 #include <algorithm>
 
