@@ -232,12 +232,15 @@ variants:
 
 TEST(Study, ResumesAfterAStopAndEndsAsIfNeverStopped) {
   TempDir dir;
-  const std::string study = small_study(dir, "0.16 s");
+  // 0.4 s of the box: above a second of wall time on a fast core, so that the stop sent
+  // after the first checkpoint (0.02 s) lands mid-run. At 0.16 s (0.16 s of wall time on a
+  // fast machine) both runs could end before the signal arrived, and the test failed there.
+  const std::string study = small_study(dir, "0.4 s");
   const std::string out = dir.file("s");
   // reference: the run of variant a straight through, as the study would start it
   const std::vector<std::string> ref{"run", kSource + "/examples/settling-box.yaml", "--out", dir.file("ref"),
                                      "--seed", "1", "--threads", "1", "--quiet",
-                                     "--set", "time.end=0.16 s", "--set", "output.plots=false",
+                                     "--set", "time.end=0.4 s", "--set", "output.plots=false",
                                      "--set", "output.vtk=false", "--set", "output.every=0.02 s",
                                      "--set", "output.checkpoint_every=0.02 s"};
   ASSERT_EQ(run(dir, ref).code, 0);
