@@ -95,6 +95,9 @@ void exec_with_huge_pages(char** argv) {
   if (have.find("glibc.malloc.hugetlb") != std::string::npos) return;
   const std::string set = have.empty() ? "glibc.malloc.hugetlb=1" : have + ":glibc.malloc.hugetlb=1";
   if (setenv("GLIBC_TUNABLES", set.c_str(), 1) != 0) return;
+  // (OMP_PROC_BIND: the OpenMP library bound this thread to one place already; the new image
+  // must start with all of them, threads.hpp)
+  rubble::threads::widen_to_all_places();
   execv("/proc/self/exe", argv);
   // (only when exec failed) as before, without the tunable
   if (tun) setenv("GLIBC_TUNABLES", tun, 1);

@@ -18,6 +18,7 @@ add_executable(test_regression
   test_study.cpp
   test_calibration.cpp
   test_bad_inputs.cpp
+  test_affinity.cpp
 )
 target_link_libraries(test_regression PRIVATE rubble_core GTest::gtest_main)
 target_compile_options(test_regression PRIVATE -Wall -Wextra)

@@ -7,6 +7,9 @@
 #ifdef RUBBLE_HAVE_OPENMP
 #include <omp.h>
 #endif
+#if defined(__linux__)
+#include <sched.h>
+#endif
 
 namespace rubble::threads {
 
@@ -34,6 +37,34 @@ inline void set_team_size(int n) {
   if (n > 0) omp_set_num_threads(n);
 #else
   (void)n;
+#endif
+}
+
+/// Gives the calling (initial) thread back every CPU of the OpenMP places, before the program
+/// replaces itself with exec. With OMP_PROC_BIND set (true, spread, close), GCC's OpenMP
+/// binds the initial thread to the first place as the library loads; an exec keeps that
+/// one-place mask, and the new image then builds its places from it: one CPU for every
+/// thread (the 20k drum at "--threads 2" ran at the speed of one thread). The places are
+/// built from the mask the process was started with, so their union is that mask: a
+/// `taskset` or a launcher's binding stays as it was. Returns whether the mask was changed.
+inline bool widen_to_all_places() {
+#if defined(RUBBLE_HAVE_OPENMP) && defined(__linux__)
+  if (omp_get_proc_bind() == omp_proc_bind_false) return false;
+  const int places = omp_get_num_places();
+  if (places <= 1) return false;
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  int ids[CPU_SETSIZE];
+  for (int p = 0; p < places; ++p) {
+    const int n = omp_get_place_num_procs(p);
+    if (n <= 0 || n > CPU_SETSIZE) continue;
+    omp_get_place_proc_ids(p, ids);
+    for (int q = 0; q < n; ++q)
+      if (ids[q] >= 0 && ids[q] < CPU_SETSIZE) CPU_SET(ids[q], &all);
+  }
+  return CPU_COUNT(&all) > 0 && sched_setaffinity(0, sizeof all, &all) == 0;
+#else
+  return false;
 #endif
 }
 
