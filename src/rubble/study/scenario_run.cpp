@@ -224,20 +224,30 @@ void ScenarioRun::apply_sinks() {
   const double t = sim_->time();
   std::vector<ProductRecord> out;
   const std::size_t ns = sc_.sinks.size();
+  // whether a centre is outside the domain or in sink k: tests without branches (`&` and `|`
+  // of the comparisons), so that the scan over every particle at every step, which nearly
+  // always finds nothing, mispredicts nothing (a crusher run spent 5 % of its time here)
+  auto outside = [&](Vec3 x) -> bool {
+    return (x.x < lo.x) | (x.x > hi.x) | (x.y < lo.y) | (x.y > hi.y) | (x.z < lo.z) | (x.z > hi.z);
+  };
+  auto in_sink = [&](std::size_t k, Vec3 x) -> bool {
+    const SinkSpec& s = sc_.sinks[k];
+    if (s.plane) return dot(x - s.point, s.normal) > 0;
+    return (x.x >= s.min.x) & (x.x <= s.max.x) & (x.y >= s.min.y) & (x.y <= s.max.y) & (x.z >= s.min.z) &
+           (x.z <= s.max.z);
+  };
+  const Vec3* xs = ps.x();
   for (std::size_t i = 0; i < ps.size(); ++i) {
+    const Vec3 x = xs[i];
+    bool any = outside(x);
+    for (std::size_t k = 0; k < ns; ++k) any |= in_sink(k, x);
+    if (!any) continue;
     const auto ii = static_cast<Index>(i);
     if (!sim_->is_live(i)) continue; // MPI: on the owner
-    const Vec3 x = ps.x()[i];
-    std::int32_t hit = -2;
-    if (x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y || x.z < lo.z || x.z > hi.z) hit = -1;
-    for (std::size_t k = 0; k < ns && hit == -2; ++k) {
-      const SinkSpec& s = sc_.sinks[k];
-      const bool in = s.plane ? dot(x - s.point, s.normal) > 0
-                              : (x.x >= s.min.x && x.x <= s.max.x && x.y >= s.min.y && x.y <= s.max.y &&
-                                 x.z >= s.min.z && x.z <= s.max.z);
-      if (in) hit = static_cast<std::int32_t>(k);
-    }
-    if (hit == -2) continue;
+    // the domain first, then the first sink that holds it
+    std::int32_t hit = outside(x) ? -1 : -2;
+    for (std::size_t k = 0; k < ns && hit == -2; ++k)
+      if (in_sink(k, x)) hit = static_cast<std::int32_t>(k);
     out.push_back({ps.id()[i], 2.0 * ps.radius()[i], ps.mass()[i], t, ps.material()[i], hit});
     sim_->remove_particle(ii);
   }
