@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -722,11 +723,12 @@ struct Turntable {
   }
 };
 
-// Between list searches a step moves only the moving walls the lists hold (and their
-// neighbours, which the edge and vertex rule reads). That must be exactly the run that moves
-// every wall at every step: the same bits for every particle and the part's force and torque.
-// The lazy run must really have moved few of the 512 triangles, and walls() must hand out
-// every triangle at the part's pose afterwards.
+// Between list searches a step moves only the moving walls the lists hold; the neighbours that
+// the edge and vertex rule reads beside them it places where it reads them (WallPoses). That
+// must be exactly the run that moves every wall at every step: the same bits for every particle
+// and the part's force and torque. The lazy run must really have moved few of the 512
+// triangles, the listed ones alone, and walls() must hand out every triangle at the part's pose
+// afterwards.
 TEST(Walls, PlacingOnlyTheWallsInUseIsBitwiseEveryWallEveryStep) {
   Turntable lazy(true), eager(false);
   for (Turntable* t : {&lazy, &eager}) {
@@ -747,6 +749,9 @@ TEST(Walls, PlacingOnlyTheWallsInUseIsBitwiseEveryWallEveryStep) {
   EXPECT_LT(pl.force.z, -0.5 * 60 * 2500 * 4.0 / 3.0 * M_PI * std::pow(0.8e-3, 3) * 9.81);
   EXPECT_GT(lazy.sim.walls_in_use(), 0u);
   EXPECT_LT(lazy.sim.walls_in_use(), 512u / 4);
+  std::set<Index> listed(lazy.sim.neighbors().wall_element(),
+                         lazy.sim.neighbors().wall_element() + lazy.sim.neighbors().num_wall_pairs());
+  EXPECT_EQ(lazy.sim.walls_in_use(), listed.size()); // (the table is the only part that moves)
   const auto& rest = lazy.sim.rest_walls();
   const auto& now = lazy.sim.walls();
   std::size_t off_pose = 0;

@@ -248,4 +248,56 @@ TEST(WallFilter, PlaneShortcutCountsWhatTheClosestPointCounts) {
     }
 }
 
+// A step that searches no list places only the listed elements of a moving part; the feature
+// rule reads the neighbour across an edge beside them, which may still stand at an older pose.
+// A convex ridge of two triangles on a part turned 30 degrees about z and moved: a sphere over
+// the ridge touches the shared edge, which counts once, for the triangle of lower index, when
+// the rule finds the neighbour closest at the same point. With the neighbour left at its rest
+// pose the rule finds no such thing and drops the contact (the case the test must be able to
+// see); with WallPoses it places the neighbour itself and decides as with both placed, to the
+// bit.
+TEST(WallFilter, PlacesTheNeighbourThatALazyStepLeftBehind) {
+  auto triangle = [](Vec3 a, Vec3 b, Vec3 c) {
+    WallElement w;
+    w.kind = WallKind::Triangle;
+    w.part = 1;
+    w.point = a, w.b = b, w.c = c;
+    const Vec3 n = cross(b - a, c - a);
+    w.normal = (1.0 / norm(n)) * n;
+    return w;
+  };
+  // the ridge along y at z = 0, sloping down to +x and to -x; edge ab of each is the shared one
+  std::vector<WallElement> rest{triangle({0, -1, 0}, {0, 1, 0}, {1, 0, -0.4}),
+                                triangle({0, 1, 0}, {0, -1, 0}, {-1, 0, -0.4})};
+  rest[0].nbr[0] = 1;
+  rest[1].nbr[0] = 0;
+  RigidState pose = rotation_about({0, 0, 0}, {0, 0, 1}, M_PI / 6, 0, 0);
+  pose.d = {0.2, 0.1, 0.05};
+  const std::vector<RigidState> poses{RigidState{rotation_about({0, 0, 0}, {0, 0, 1}, 0, 0, 0)}, pose};
+  const std::vector<unsigned char> moving{0, 1};
+  std::vector<WallElement> placed = rest, lazy = rest;
+  for (WallElement& w : placed) place_element(rest[&w - placed.data()], pose, w);
+  place_element(rest[0], pose, lazy[0]); // the listed element placed, its neighbour not
+  const double r = 0.1;
+  const Vec3 x = pose.rot * Vec3{0, 0.2, 0.09} + pose.d; // 0.09 above the edge: touching it
+  auto decide = [&](const std::vector<WallElement>& wall, const WallPoses& wp, Vec3& cp, double& gap) {
+    WallContactFilter fl(r);
+    return fl.counts(wall.data(), 0, x, cp, gap, nullptr, nullptr, wp);
+  };
+  Vec3 cp_placed, cp_stale, cp_lazy;
+  double gap_placed = 0, gap_stale = 0, gap_lazy = 0;
+  EXPECT_TRUE(decide(placed, {}, cp_placed, gap_placed));
+  EXPECT_NEAR(gap_placed, 0.09, 1e-12);
+  EXPECT_FALSE(decide(lazy, {}, cp_stale, gap_stale)); // the stale neighbour: the contact lost
+  EXPECT_TRUE(decide(lazy, {rest.data(), poses.data(), moving.data()}, cp_lazy, gap_lazy));
+  EXPECT_EQ(cp_lazy, cp_placed);
+  EXPECT_EQ(gap_lazy, gap_placed);
+  // and the neighbour itself, placed from its rest pose, is the placed one to the bit
+  const WallElement b = WallPoses{rest.data(), poses.data(), moving.data()}.at(lazy.data(), 1);
+  EXPECT_EQ(b.point, placed[1].point);
+  EXPECT_EQ(b.b, placed[1].b);
+  EXPECT_EQ(b.c, placed[1].c);
+  EXPECT_EQ(b.normal, placed[1].normal);
+}
+
 } // namespace

@@ -89,6 +89,7 @@ struct WallList {
   const WallElement* wall;
   const ListOffset* vtx_begin; ///< triangles around each welded vertex (CSR)
   const WallSlot* vtx_items;
+  const WallElement* rest;     ///< the elements at rest: the contact filter places the neighbours it reads (WallPoses)
 };
 /// Cross-chunk slots: a pair whose partner lies in another chunk writes its reaction here.
 struct CrossSlots {
@@ -555,8 +556,9 @@ template <class Law, bool Energy, bool Exact>
   double hd[kMaxW];
   bool hon[kMaxW];
   WallContactFilter filter(bodies.r[i]);
+  const WallPoses poses{walls.rest, parts.pose, parts.moving};
   auto classify = [&](Index k, Vec3& cp, double& d) {
-    return filter.counts(walls.wall, walls.element[k], bodies.x[i], cp, d, walls.vtx_begin, walls.vtx_items);
+    return filter.counts(walls.wall, walls.element[k], bodies.x[i], cp, d, walls.vtx_begin, walls.vtx_items, poses);
   };
   const int nh = static_cast<int>(std::min<Index>(wk1 - wk0, kMaxW));
   for (int q = 0; q < nh; ++q) hon[q] = classify(wk0 + q, hcp[q], hd[q]);
@@ -841,7 +843,7 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
   c.bodies = {ps_.x(), ps_.v(), ps_.w(), ps_.radius(), ps_.mass(), ps_.material()};
   c.pairs = {nl_.begin(), nl_.partner(), nl_.shear(), nl_.rolling(), static_cast<ListOffset>(nl_.num_pairs())};
   c.walls = {nl_.wall_begin(), nl_.wall_element(), nl_.wall_shear(), nl_.wall_rolling(), walls_.data(),
-             vtx_begin_.data(), vtx_items_.data()};
+             vtx_begin_.data(), vtx_items_.data(), rest_.data()};
   c.cross = {nl_.cross_force(), nl_.cross_torque(), nl_.cross_energy(), nl_.cross_rolling(), nl_.chunk_slot_begin()};
   const bool energy = !shear_fraction_.empty();
   const bool exact = cfg_.exact_sums;

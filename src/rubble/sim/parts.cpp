@@ -10,6 +10,7 @@
 #include "rubble/core/error.hpp"
 #include "rubble/io/archive.hpp"
 #include "rubble/sim/simulation.hpp"
+#include "rubble/sim/wall_contact.hpp"
 
 namespace rubble {
 
@@ -214,11 +215,7 @@ void Simulation::place_walls(bool all) const {
     const WallElement& r = rest_[e];
     const Part& p = parts[r.part];
     if (!p.moving) return;
-    WallElement& w = walls_[e];
-    w.point = p.pose.rot * r.point + p.pose.d;
-    w.b = p.pose.rot * r.b + p.pose.d;
-    w.c = p.pose.rot * r.c + p.pose.d;
-    w.normal = p.pose.rot * r.normal;
+    place_element(r, p.pose, walls_[e]);
   };
   if (all) {
     const std::size_t nw = walls_.size();
@@ -227,24 +224,16 @@ void Simulation::place_walls(bool all) const {
     walls_partial_ = false;
     return;
   }
-  // only the moving elements that the wall lists hold, and those the contact filter reads
-  // beside them (the neighbours across each edge and around each vertex); the rest are placed
-  // when something reads them (sync_walls)
+  // only the moving elements that the wall lists hold; the neighbours that the contact filter
+  // reads beside them (across an edge, around a vertex) it places itself when it reads them
+  // (WallPoses, wall_contact.hpp), and the rest are placed when something reads them
+  // (sync_walls)
   if (live_walls_version_ != nl_.wall_list_version()) {
     live_walls_version_ = nl_.wall_list_version();
     std::vector<unsigned char> mark(walls_.size(), 0);
     const Index* we = nl_.wall_element();
-    for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k) {
-      const WallElement& w = rest_[we[k]];
-      if (!parts_[w.part].moving) continue;
-      mark[we[k]] = 1;
-      if (w.kind != WallKind::Triangle) continue;
-      for (int c = 0; c < 3; ++c) {
-        if (w.nbr[c] != kNoElement) mark[w.nbr[c]] = 1;
-        if (w.vtx[c] == kNoElement) continue;
-        for (Index q = vtx_begin_[w.vtx[c]]; q < vtx_begin_[w.vtx[c] + 1]; ++q) mark[vtx_items_[q]] = 1;
-      }
-    }
+    for (std::size_t k = 0; k < nl_.num_wall_pairs(); ++k)
+      if (parts_[rest_[we[k]].part].moving) mark[we[k]] = 1;
     live_walls_.clear();
     for (std::size_t e = 0; e < mark.size(); ++e)
       if (mark[e]) live_walls_.push_back(static_cast<WallSlot>(e));

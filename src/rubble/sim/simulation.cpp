@@ -799,6 +799,15 @@ Diagnostics Simulation::diagnostics() const {
   const Index* partner = nl_.partner();
   const Vec3* shear = nl_.shear();
   const Vec3* wshear = nl_.wall_shear();
+  // the parts' poses, from which the wall filter places the neighbours of a listed element
+  // that a lazily placed step left where they were (WallPoses)
+  std::vector<RigidState> part_pose(parts_.size());
+  std::vector<unsigned char> part_moving(parts_.size());
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    part_pose[p] = parts_[p].pose;
+    part_moving[p] = parts_[p].moving ? 1 : 0;
+  }
+  const WallPoses poses{rest_.data(), part_pose.data(), part_moving.data()};
   const YoungFragments young = young_fragments();
   // St |xi|^2 / 2 with St = 8 G* sqrt(R* delta)
   auto tangential = [](const PairParams& p, const ContactGeometry& g, Vec3 xi) {
@@ -836,7 +845,8 @@ Diagnostics Simulation::diagnostics() const {
         s.contacts++;
         s.max_ratio = std::max(s.max_ratio, g.overlap / std::min(r[i], r[j]));
       }
-      // the contacts the force loop counts: an edge or vertex of a mesh once (wall_contact.hpp)
+      // the contacts the force loop counts: an edge or vertex of a mesh once (wall_contact.hpp),
+      // with the neighbours of a listed element placed as the force loop places them
       WallContactFilter filter(r[i]);
       const double age_i = young.global_on ? young.age(static_cast<Index>(i)) : 0.0;
       const double factor_i = young.global_on && young.young(age_i) ? young.factor(age_i) : 1.0;
@@ -845,7 +855,7 @@ Diagnostics Simulation::diagnostics() const {
         const WallElement& we = walls_[e];
         Vec3 cp;
         double gap;
-        if (!filter.counts(walls_.data(), e, x[i], cp, gap, vtx_begin_.data(), vtx_items_.data())) continue;
+        if (!filter.counts(walls_.data(), e, x[i], cp, gap, vtx_begin_.data(), vtx_items_.data(), poses)) continue;
         ContactGeometry g;
         sphere_wall_geometry(wall_contact_normal(we, x[i], cp, gap), gap, v[i], w[i], r[i], m[i], false, {}, {}, g);
         const PairParams& pw = pair_table_[mat[i] * nmat_ + we.material];

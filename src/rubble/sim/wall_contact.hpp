@@ -14,9 +14,39 @@
 /// So a sphere rolling over the shared edge of two coplanar triangles feels one contact and
 /// no bump; across a convex edge the force follows the distance to the edge, continuously.
 #include "rubble/core/types.hpp"
+#include "rubble/geometry/motion.hpp"
 #include "rubble/geometry/wall.hpp"
 
 namespace rubble {
+
+/// Element `rest` at a part's pose: its points and normal moved into w (the other fields are
+/// the rest element's already). Simulation::place_walls and WallPoses below both place with it,
+/// so an element placed either way has the same bits.
+RUBBLE_HD void place_element(const WallElement& rest, const RigidState& pose, WallElement& w) {
+  w.point = pose.rot * rest.point + pose.d;
+  w.b = pose.rot * rest.b + pose.d;
+  w.c = pose.rot * rest.c + pose.d;
+  w.normal = pose.rot * rest.normal;
+}
+
+/// A step that searches no list places only the moving elements that the wall lists hold
+/// (Simulation::place_walls). The feature rule below also reads the neighbours of a listed
+/// element, across an edge and around a vertex, which may then stand at an older pose: with
+/// `rest` set, an element of a moving part is placed here from its rest pose when the rule
+/// reads it. That happens only at an edge or vertex contact; placing every neighbour at every
+/// step (about five a listed element on a rotor's meshes) had been a tenth of a crusher run.
+/// Without `rest`, `wall` is read as it is (every element placed).
+struct WallPoses {
+  const WallElement* rest = nullptr;
+  const RigidState* pose = nullptr;      ///< each part's
+  const unsigned char* moving = nullptr; ///< each part's: whether it moves
+  /// Element o as the rule must see it.
+  RUBBLE_HD WallElement at(const WallElement* wall, Index o) const {
+    WallElement w = wall[o];
+    if (rest && moving[rest[o].part]) place_element(rest[o], pose[rest[o].part], w);
+    return w;
+  }
+};
 
 /// Two touching contacts of one surface whose closest points lie within this distance (times
 /// the sphere radius) are one contact, and only the first counts. It must exceed the
@@ -37,20 +67,20 @@ RUBBLE_HD bool closest_at(const WallElement& other, Vec3 x, Vec3 cp, double tol2
 /// The rule above for a touching edge or vertex contact of triangle e (closest point cp).
 /// `vb`/`vi` are the vertex table (CSR of triangles around each welded vertex).
 RUBBLE_HD bool feature_counts(const WallElement* wall, Index e, Feature feat, int which, Vec3 x, Vec3 cp, double tol2,
-                              const Index* vb, const Index* vi) {
+                              const Index* vb, const Index* vi, const WallPoses& poses = {}) {
   const WallElement& w = wall[e];
   if (feat == Feature::Face) return true;
   if (feat == Feature::Edge) {
     const std::uint32_t o = w.nbr[which];
     if (o == kNoElement) return true;
-    return closest_at(wall[o], x, cp, tol2) && e < o;
+    return closest_at(poses.at(wall, o), x, cp, tol2) && e < o;
   }
   const std::uint32_t v = w.vtx[which];
   if (v == kNoElement) return true;
   for (Index s = vb[v]; s < vb[v + 1]; ++s) {
     const Index o = vi[s];
     if (o == e) continue;
-    if (!closest_at(wall[o], x, cp, tol2) || o < e) return false;
+    if (!closest_at(poses.at(wall, o), x, cp, tol2) || o < e) return false;
   }
   return true;
 }
@@ -64,9 +94,9 @@ public:
       : r_(radius), tol2_(1e-16 * radius * radius), same2_(kSameContactTol * kSameContactTol * radius * radius) {}
 
   /// Whether the contact of the sphere at x with element e counts; sets its closest point and
-  /// gap. `vb`/`vi` are the vertex table.
+  /// gap. `vb`/`vi` are the vertex table; `poses`: where the neighbours stand (WallPoses).
   RUBBLE_HD bool counts(const WallElement* wall, Index e, Vec3 x, Vec3& cp, double& gap, const Index* vb,
-                        const Index* vi) {
+                        const Index* vi, const WallPoses& poses = {}) {
     const WallElement& we = wall[e];
     // a triangle whose plane lies beyond r is no contact, without the closest point (whose
     // branches a curved mesh's neighbouring facets mispredict): half of the drum's wall
@@ -81,7 +111,7 @@ public:
     gap = wall_distance(we, x, cp, feat, which);
     bool on = wall_touching(we, gap, r_);
     if (on && we.kind == WallKind::Triangle) {
-      if (feat != Feature::Face) on = feature_counts(wall, e, feat, which, x, cp, tol2_, vb, vi);
+      if (feat != Feature::Face) on = feature_counts(wall, e, feat, which, x, cp, tol2_, vb, vi, poses);
       for (int q = 0; q < nseen_ && on; ++q)
         if (seen_group_[q] == we.group && norm2(seen_point_[q] - cp) <= same2_) on = false;
       if (on && nseen_ < kSeen) {
