@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 
 #include "rubble/contact/hertz_mindlin.hpp"
 #include "rubble/contact/law_table.hpp"
@@ -62,13 +61,6 @@ RUBBLE_HD double absorbed(const ContactForces& cf, const ContactGeometry& g, dou
 struct LoopFlags {
   bool audit, wear;
   bool pairs = true, walls = true; ///< which contacts to evaluate (both, but for the phase timing)
-  /// the first pass prefetches each partner's velocities, mass and spring for the tile: where
-  /// they come from memory (a run larger than the last-level cache) or from the other core's
-  /// cache (several threads). One thread on a run that fits runs without: its lines are in the
-  /// cache already, and the four prefetches an entry only cost issue slots (docs/benchmarks.md,
-  /// session 7: drum_20k +3.6 %, bed_50k +3.5 % at 1 thread; at 2 threads 5-7 % slower without,
-  /// bed_200k 17 % slower without)
-  bool prefetch = true;
 };
 
 // What the loop reads and writes, in small views by role; the pieces below take them by value.
@@ -451,7 +443,7 @@ template <class Law, bool Energy> void clear_slots(const CrossSlots cross, std::
 /// branch on the test would be mispredicted at about every second pair. The tile's particles
 /// are recorded when a list ends (done) and when the tile fills in the middle of one (not
 /// done); a particle without pairs, which a half list has often, by a loop rarely entered.
-template <class Law, bool Energy, bool Prefetch, class Flush>
+template <class Law, bool Energy, class Flush>
 [[gnu::always_inline]] inline void walk_chunk(const Bodies bodies, const PairList pairs,
                                               const LawStep step, Index first, Index end, Index slot, PairTile& t,
                                               ApartPairs& a, FixedSums* xs, Flush& flush, bool pairs_on) {
@@ -500,19 +492,17 @@ template <class Law, bool Energy, bool Prefetch, class Flush>
     const Index jp = pairs.partner[std::min<ListOffset>(kl + kPrefetchPairs, pairs.count - 1)];
     __builtin_prefetch(bodies.x + jp);
     __builtin_prefetch(bodies.r + jp);
-    // and this partner's velocities and mass, which the tile will read if it touches, and its
-    // spring, which the tile or the apart pairs' clearing reads (LoopFlags::prefetch)
-    if constexpr (Prefetch) {
-      __builtin_prefetch(bodies.v + j);
-      __builtin_prefetch(bodies.w + j);
-      __builtin_prefetch(bodies.m + j);
-      __builtin_prefetch(pairs.shear + kl);
-    }
+    // and this partner's velocities and mass, which the tile will read if it touches
+    __builtin_prefetch(bodies.v + j);
+    __builtin_prefetch(bodies.w + j);
+    __builtin_prefetch(bodies.m + j);
     // exact sums: the partner's two lines of sums, which apply_lane adds to
     if (xs) {
       __builtin_prefetch(xs + j, 1);
       __builtin_prefetch(reinterpret_cast<const char*>(xs + j) + 64, 1);
     }
+    // and its spring, which the tile or the apart pairs' clearing reads
+    __builtin_prefetch(pairs.shear + kl);
     const bool cross_chunk = j < first || j >= end;
     const bool touching = spheres_overlap(xi, bodies.x[j], ri, bodies.r[j]);
     const ListOffset my_slot = cross_chunk ? sl : PairTile::kInChunk;
@@ -763,12 +753,8 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       acc = t.np > 0 && !t.pdone[t.np - 1] ? accq[t.np - 1] : Collected<Exact>{};
       t.n = t.np = 0;
     };
-    if (flags.prefetch)
-      walk_chunk<Law, Energy, true>(bodies, pairs, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush,
-                                    flags.pairs);
-    else
-      walk_chunk<Law, Energy, false>(bodies, pairs, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush,
-                                     flags.pairs);
+    walk_chunk<Law, Energy>(bodies, pairs, step, first, end, slot, t, apart, Exact ? out.xs : nullptr, flush,
+                            flags.pairs);
     flush();
     if (flags.audit) {
       if constexpr (Exact) obs.xaudit_chunk[chunk] = audit_sum;
@@ -821,28 +807,6 @@ template <std::size_t... K> constexpr auto force_loops(std::index_sequence<K...>
   return std::array<std::array<ForceLoop, 4>, sizeof...(K)>{
       {{&force_loop<ContactLawRow<K>, false, false>, &force_loop<ContactLawRow<K>, true, false>,
         &force_loop<ContactLawRow<K>, false, true>, &force_loop<ContactLawRow<K>, true, true>}...}};
-}
-
-/// About what a particle holds in the arrays the force loop reads (356-392 B measured with
-/// `rubble bench`, particles and lists), for LoopFlags::prefetch.
-constexpr std::size_t kBytesPerParticle = 384;
-
-/// The last-level cache of this machine in bytes, as the kernel describes it
-/// (/sys/devices/system/cpu/cpu0/cache/index3/size, "32768K"), or 32 MB where it does not.
-/// (sysconf's _SC_LEVEL3_CACHE_SIZE said 384 MB on the 32 MB EPYC of docs/benchmarks.md.)
-std::size_t last_level_cache_bytes() {
-  static const std::size_t bytes = [] {
-    std::size_t b = std::size_t{32} << 20;
-    if (std::FILE* f = std::fopen("/sys/devices/system/cpu/cpu0/cache/index3/size", "r")) {
-      unsigned long v = 0;
-      char unit = 0;
-      if (std::fscanf(f, "%lu%c", &v, &unit) >= 1 && v > 0)
-        b = static_cast<std::size_t>(v) * (unit == 'K' ? 1024 : unit == 'M' ? 1024 * 1024 : 1);
-      std::fclose(f);
-    }
-    return b;
-  }();
-  return bytes;
 }
 
 } // namespace
@@ -907,8 +871,7 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
   c.step.dt = cfg_.dt;
   c.step.advance = advance;
   c.young = young_fragments();
-  c.flags = {audit_on_, wear_on_, which != ForceParts::Walls, which != ForceParts::Pairs,
-             threads::team_size() > 1 || c.n * kBytesPerParticle > last_level_cache_bytes()};
+  c.flags = {audit_on_, wear_on_, which != ForceParts::Walls, which != ForceParts::Pairs};
   if (kick) {
     chunk_done_.assign(c.chunks, 0);
     c.kick = {kick, nl_.release_begin(), nl_.release_order(), nl_.release_at(), chunk_done_.data()};
