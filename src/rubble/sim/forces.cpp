@@ -850,12 +850,7 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
   c.out = {ps_.f(), ps_.t(), strain_.data(), roll_mag_.data(), xsums_.data()};
   c.table = {pair_table_.data(), nmat_};
   const std::size_t np = parts_.size();
-  part_pose_.resize(np);
-  part_moving_.resize(np);
-  for (std::size_t p = 0; p < np; ++p) {
-    part_pose_[p] = parts_[p].pose;
-    part_moving_[p] = parts_[p].moving ? 1 : 0;
-  }
+  copy_part_states(part_pose_, part_moving_);
   // each chunk's sums apart from the next chunk's by more than a cache line (3 Vec3 = 72 bytes),
   // so that two threads never write one line
   part_stride_ = 2 * np + 3;

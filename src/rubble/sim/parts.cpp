@@ -242,6 +242,15 @@ void Simulation::place_walls(bool all) const {
   walls_partial_ = true;
 }
 
+void Simulation::copy_part_states(std::vector<RigidState>& pose, std::vector<unsigned char>& moving) const {
+  pose.resize(parts_.size());
+  moving.resize(parts_.size());
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    pose[p] = parts_[p].pose;
+    moving[p] = parts_[p].moving ? 1 : 0;
+  }
+}
+
 double Simulation::part_moved(const Part& p) {
   if (!p.moving) return 0;
   const Vec3 dc = (p.pose.rot * p.centre + p.pose.d) - (p.at_build.rot * p.centre + p.at_build.d);

@@ -801,12 +801,9 @@ Diagnostics Simulation::diagnostics() const {
   const Vec3* wshear = nl_.wall_shear();
   // the parts' poses, from which the wall filter places the neighbours of a listed element
   // that a lazily placed step left where they were (WallPoses)
-  std::vector<RigidState> part_pose(parts_.size());
-  std::vector<unsigned char> part_moving(parts_.size());
-  for (std::size_t p = 0; p < parts_.size(); ++p) {
-    part_pose[p] = parts_[p].pose;
-    part_moving[p] = parts_[p].moving ? 1 : 0;
-  }
+  std::vector<RigidState> part_pose;
+  std::vector<unsigned char> part_moving;
+  copy_part_states(part_pose, part_moving);
   const WallPoses poses{rest_.data(), part_pose.data(), part_moving.data()};
   const YoungFragments young = young_fragments();
   // St |xi|^2 / 2 with St = 8 G* sqrt(R* delta)

@@ -367,6 +367,9 @@ private:
   /// and their neighbours (a step without a list build reads no others; 15 % of a crusher's
   /// step went to placing every element). Bitwise the same placement either way.
   void place_walls(bool all) const;
+  /// Every part's pose and whether it moves, as flat arrays (the force loop's and the wall
+  /// filter's views: PartSums, WallPoses)
+  void copy_part_states(std::vector<RigidState>& pose, std::vector<unsigned char>& moving) const;
   /// Every wall at its part's pose (after a step that placed only those in use).
   void sync_walls() const {
     if (walls_partial_) place_walls(true);
