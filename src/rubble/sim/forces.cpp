@@ -491,10 +491,13 @@ template <class Law, bool Energy, class Flush>
     // memory (after the Morton sort a partner above or below lies far away in index)
     const Index jp = pairs.partner[std::min<ListOffset>(kl + kPrefetchPairs, pairs.count - 1)];
     __builtin_prefetch(bodies.x + jp);
+    __builtin_prefetch(reinterpret_cast<const char*>(bodies.x + jp) + sizeof(Vec3) - 1);
     __builtin_prefetch(bodies.r + jp);
     // and this partner's velocities and mass, which the tile will read if it touches
     __builtin_prefetch(bodies.v + j);
+    __builtin_prefetch(reinterpret_cast<const char*>(bodies.v + j) + sizeof(Vec3) - 1);
     __builtin_prefetch(bodies.w + j);
+    __builtin_prefetch(reinterpret_cast<const char*>(bodies.w + j) + sizeof(Vec3) - 1);
     __builtin_prefetch(bodies.m + j);
     // exact sums: the partner's two lines of sums, which apply_lane adds to
     if (xs) {
