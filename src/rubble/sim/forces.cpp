@@ -289,7 +289,7 @@ RUBBLE_HD ContactForces choose(bool c, const ContactForces& a, const ContactForc
 /// The law on lanes [0, n) of a tile: one contact a lane, written so that GCC vectorizes the
 /// loop (component loads and stores, no aggregate copies, `advance` a constant). A young
 /// sibling pair's lane takes the sibling law, as in the one-contact loop.
-template <class Law, bool Energy, bool Advance, bool Young>
+template <class Law, bool Energy, bool Advance, bool Young, bool Audit>
 [[gnu::noinline]] RUBBLE_TILE_CLONES void eval_tile(const Bodies bodies, const PairList pairs, const PairTable table, LawStep step,
                                  const YoungFragments young, PairTile& __restrict t) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
@@ -323,9 +323,9 @@ template <class Law, bool Energy, bool Advance, bool Young>
         roll = sibling ? Vec3{} : roll;
       }
     }
-    // the energy audit's share, computed whether it is on or not (a branch would stop the
-    // vectorizer; it costs a few operations a lane)
-    t.audit[l] = absorbed(cfo, g, step.dt);
+    // the energy audit's share, in an instantiation of its own (a branch would stop the
+    // vectorizer; computed always, it was 25 operations a lane)
+    if constexpr (Audit) t.audit[l] = absorbed(cfo, g, step.dt);
     t.fx[l] = cfo.force_i.x, t.fy[l] = cfo.force_i.y, t.fz[l] = cfo.force_i.z;
     t.tix[l] = cfo.torque_i.x, t.tiy[l] = cfo.torque_i.y, t.tiz[l] = cfo.torque_i.z;
     t.tjx[l] = cfo.torque_j.x, t.tjy[l] = cfo.torque_j.y, t.tjz[l] = cfo.torque_j.z;
@@ -341,10 +341,13 @@ template <class Law, bool Energy, bool Advance, bool Young>
 }
 
 using EvalTile = void (*)(Bodies, PairList, PairTable, LawStep, YoungFragments, PairTile&);
-/// The instantiation of eval_tile for a step's `advance` and fragment damping.
-template <class Law, bool Energy> EvalTile eval_tile_for(bool advance, bool young) {
-  if (young) return advance ? &eval_tile<Law, Energy, true, true> : &eval_tile<Law, Energy, false, true>;
-  return advance ? &eval_tile<Law, Energy, true, false> : &eval_tile<Law, Energy, false, false>;
+/// The instantiation of eval_tile for a step's `advance`, fragment damping and energy audit.
+template <class Law, bool Energy, bool Audit> EvalTile eval_tile_for(bool advance, bool young) {
+  if (young) return advance ? &eval_tile<Law, Energy, true, true, Audit> : &eval_tile<Law, Energy, false, true, Audit>;
+  return advance ? &eval_tile<Law, Energy, true, false, Audit> : &eval_tile<Law, Energy, false, false, Audit>;
+}
+template <class Law, bool Energy> EvalTile eval_tile_for(bool advance, bool young, bool audit) {
+  return audit ? eval_tile_for<Law, Energy, true>(advance, young) : eval_tile_for<Law, Energy, false>(advance, young);
 }
 
 /// Adds lane l's results to i's sums and to j (or j's cross slot), as the one-contact loop
@@ -664,7 +667,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   const std::size_t owned = c.owned;
   PairTile t; // this thread's
   ApartPairs apart;
-  const EvalTile eval = eval_tile_for<Law, Energy>(step.advance, young.on);
+  const EvalTile eval = eval_tile_for<Law, Energy>(step.advance, young.on, c.flags.audit);
   // integrates the free chunks among release_order's first `limit` that no thread took yet.
   // `limit` comes from this thread's own critical section, after which the writes of every
   // chunk those need are visible to it
