@@ -8,6 +8,10 @@
 // with random velocities, friction mu_s = 0.5, e = 0.4, rolling friction (cdt_edem, and epsd in a
 // second case), chunk_size 256 (12 chunks), a spatial sort at every list build, skin 0.1 mm so
 // that the lists are rebuilt often.
+//
+// The same run with a second material in the table that no body uses (so the table is no
+// longer uniform, and the force loop's tiles gather each pair's parameters instead of sharing
+// one set) must give the same bytes too: the two tile variants do the same arithmetic.
 #include <cstring>
 #include <cstdio>
 #include <string>
@@ -26,12 +30,18 @@ struct State {
   std::vector<ParticleId> id;
   std::vector<Vec3> x, v, w, f, t;
   std::size_t builds = 0, contacts = 0, wall_contacts = 0;
+  bool uniform = false; ///< the tiles shared one parameter set
 };
 
-State settle(RollingModel rolling, int threads) {
+State settle(RollingModel rolling, int threads, bool spare_material = false) {
   test::ScopedThreads scoped(threads);
   constexpr double kRmin = 0.6e-3, kRmax = 1.0e-3;
   MaterialTable t = test::one_material("rock", 5e7, 0.3, 2500.0, 0.4, 0.5, 0.1);
+  if (spare_material) {
+    t.add({"steel", 2e11, 0.29, 7800.0});
+    t.set_pair("rock", "steel", {0.5, 0.3, 0.05});
+    t.set_pair("steel", "steel", {0.6, 0.2, 0.02});
+  }
   SimConfig cfg;
   cfg.dt = 4e-6; // 17 % of the Rayleigh time at 0.6 mm
   cfg.gravity = {0, 0, -9.81};
@@ -60,6 +70,7 @@ State settle(RollingModel rolling, int threads) {
   s.setup();
   s.run(6000); // 0.024 s
   State st;
+  st.uniform = s.pair_params_uniform();
   const auto& ps = s.particles();
   st.id.assign(ps.id(), ps.id() + ps.size());
   st.x.assign(ps.x(), ps.x() + ps.size());
@@ -98,6 +109,14 @@ TEST_P(Determinism, OneTwoAndThreeThreadsGiveIdenticalBytes) {
     EXPECT_TRUE(same_bytes(s1.t, sn.t)) << threads << " threads: torques differ";
     EXPECT_EQ(s1.builds, sn.builds);
   }
+  // the tiles that gather each pair's parameters against those that share one set
+  const State sg = settle(GetParam(), 2, true);
+  ASSERT_TRUE(s1.uniform);
+  ASSERT_FALSE(sg.uniform);
+  EXPECT_TRUE(same_bytes(s1.x, sg.x)) << "gathered parameters: positions differ";
+  EXPECT_TRUE(same_bytes(s1.v, sg.v)) << "gathered parameters: velocities differ";
+  EXPECT_TRUE(same_bytes(s1.w, sg.w)) << "gathered parameters: angular velocities differ";
+  EXPECT_TRUE(same_bytes(s1.f, sg.f)) << "gathered parameters: forces differ";
 }
 
 INSTANTIATE_TEST_SUITE_P(Settling, Determinism,

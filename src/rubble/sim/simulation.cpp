@@ -1,6 +1,7 @@
 #include "rubble/sim/simulation.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 
@@ -281,6 +282,10 @@ void Simulation::rebuild_pair_table() {
     for (MaterialId b = 0; b < nmat_; ++b)
       if ((used[b] || wall_used[b]) && !pair_defined_[a * nmat_ + b]) (void)mats_.pair(a, b); // throws
   }
+  // (PairParams is doubles and one 64-bit integer: no padding for memcmp to trip on)
+  pair_table_uniform_ = !pair_table_.empty() && std::all_of(pair_table_.begin(), pair_table_.end(), [&](const PairParams& p) {
+    return std::memcmp(&p, pair_table_.data(), sizeof(PairParams)) == 0;
+  });
 }
 
 void Simulation::enable_strain_energy(std::vector<double> shear_fraction) {

@@ -142,6 +142,9 @@ public:
   /// work), in fixed chunk order. Over a run, drive work = change of the particles' kinetic,
   /// potential and elastic contact energy + dissipated().
   void enable_energy_audit() { audit_on_ = true; }
+  /// Whether every pair of materials has the same contact parameters (the force loop's tiles
+  /// then share one set instead of gathering each pair's).
+  [[nodiscard]] bool pair_params_uniform() const { return pair_table_uniform_; }
   [[nodiscard]] bool energy_audit() const { return audit_on_; }
   /// Energy dissipated in contacts since the audit started [J].
   [[nodiscard]] double dissipated() const { return contact_work_; }
@@ -423,6 +426,7 @@ private:
   std::vector<TriangleWear> wear_;
   NeighborList nl_;
   std::vector<PairParams> pair_table_; // nmat x nmat
+  bool pair_table_uniform_ = false;   // every entry bitwise the same (forces.cpp: the tiles then share one)
   std::vector<unsigned char> pair_defined_;
   std::size_t nmat_ = 0;
   std::vector<Index> to_last_build_; // current index -> index at the last list build
