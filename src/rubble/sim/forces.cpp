@@ -164,6 +164,20 @@ struct KickSchedule {
   unsigned char* own = nullptr;
 };
 
+/// Which thread takes which chunk: each thread first takes, in order, the chunks it took in the
+/// last step (`last`: a thread index per chunk), so that a chunk's particles stay in one core's
+/// cache from step to step; a thread without such chunks left takes the highest-numbered chunk
+/// that nobody took yet. `next` records the takers for the next step; `taken`, zero at the
+/// start, marks the chunks taken. A free chunk is integrated (the chunk kick) by the thread
+/// that evaluated it, whose cache holds its particles, until the loop's end, where the threads
+/// share what is left; `kicked`, zero at the start, marks the chunks integrated.
+struct ChunkAffinity {
+  const int* last = nullptr;
+  int* next = nullptr;
+  unsigned char* taken = nullptr;
+  unsigned char* kicked = nullptr;
+};
+
 /// Everything, as compute_forces gathers it.
 struct ForceContext {
   std::size_t n = 0, chunk_size = 0, chunks = 0;
@@ -180,6 +194,7 @@ struct ForceContext {
   YoungFragments young;
   LoopFlags flags{};
   KickSchedule kick{};
+  ChunkAffinity affinity{};
 };
 
 /// The sibling law with the spring scale and its rate of the contact's age.
@@ -650,15 +665,14 @@ template <bool Exact, bool Energy, bool Roll>
   if constexpr (Roll) out.roll_of<Exact>(i) += acc.roll;
 }
 
-/// The loop over fixed chunks of particles (dynamic schedule; the results do not depend on
-/// which thread takes which chunk).
+/// The loop over fixed chunks of particles (ChunkAffinity's schedule; the results do not depend
+/// on which thread takes which chunk).
 template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext& c) {
   constexpr bool kImplicitRoll = Law::rolling::implicit;
   // the chunk kick: chunks [0, prefix) are evaluated (read and written in the critical section
-  // below), and release_order's entries [0, claimed) have been taken by a thread
+  // below), and so release_order's entries [0, begin[prefix]) are free
   const KickSchedule ks = c.kick;
   std::size_t prefix = 0;
-  std::atomic<std::size_t> claimed{0};
   // the views are copied inside the parallel region: shared with the threads, a struct is
   // reached through a pointer to this frame
 #pragma omp parallel
@@ -678,17 +692,23 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   PairTile t; // this thread's
   ApartPairs apart;
   const EvalTile eval = eval_tile_for<Law, Energy>(step.advance, young.on, c.flags.audit, table.uniform);
-  // integrates the free chunks among release_order's first `limit` that no thread took yet.
+  const ChunkAffinity aff = c.affinity;
+  const int me = static_cast<int>(threads::index());
+  // integrates free chunk cc unless another thread did, or its evaluating thread integrates it
+  // from its scratch (ks.own)
+  auto kick = [&](Index cc) {
+    if (ks.own && ks.own[cc]) return;
+    if (std::atomic_ref<unsigned char>(aff.kicked[cc]).exchange(1, std::memory_order_relaxed) == 0) (*ks.kick)(cc);
+  };
+  // integrates the free chunks among release_order's first `limit` that this thread evaluated.
   // `limit` comes from this thread's own critical section, after which the writes of every
-  // chunk those need are visible to it
+  // chunk those need (and their takers in aff.next) are visible to it
+  std::size_t kick_from = 0; // release_order's entries below it: integrated, or another thread's
   auto integrate_free = [&](std::size_t limit) {
-    std::size_t k = claimed.load(std::memory_order_relaxed);
-    while (k < limit)
-      if (claimed.compare_exchange_weak(k, k + 1, std::memory_order_relaxed)) {
-        const Index cc = ks.order[k];
-        if (!(ks.own && ks.own[cc])) (*ks.kick)(cc); // else its thread integrates it from its scratch
-        k = claimed.load(std::memory_order_relaxed);
-      }
+    for (; kick_from < limit; ++kick_from) {
+      const Index cc = ks.order[kick_from];
+      if (aff.next[cc] == me) kick(cc);
+    }
   };
   // this thread's scratch: a chunk's forces and torques while it is evaluated. When the chunk's
   // end frees it (one level of the grid, the chunks before it done), this thread integrates it
@@ -699,8 +719,17 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   // each tile particle's sums while its lanes are applied (flush sets the ones it uses; here,
   // not in the chunk loop, where its initializers cost a 2 KB memset a chunk)
   Collected<Exact> accq[kTile];
-#pragma omp for schedule(dynamic, 1)
-  for (std::size_t chunk = 0; chunk < nc; ++chunk) {
+  std::size_t mine_from = 0, rest_below = nc; // this thread's next own chunk, and the others' top
+  auto take = [&](std::size_t k) { return std::atomic_ref<unsigned char>(aff.taken[k]).exchange(1, std::memory_order_relaxed) == 0; };
+  auto next_chunk = [&]() -> std::size_t {
+    for (; mine_from < nc; ++mine_from)
+      if (aff.last[mine_from] == me && take(mine_from)) return mine_from++;
+    while (rest_below > 0)
+      if (take(--rest_below)) return rest_below;
+    return nc;
+  };
+  for (std::size_t chunk = next_chunk(); chunk < nc; chunk = next_chunk()) {
+    aff.next[chunk] = me;
     const Index first = static_cast<Index>(chunk * ch);
     const Index end = static_cast<Index>(std::min(n, (chunk + 1) * ch));
     Results out = c.out; // the chunk's: its forces and torques in the scratch, if there is one
@@ -811,8 +840,14 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
       integrate_free(limit);
     }
   }
-  // (after the loop's barrier every chunk is evaluated) the chunks still waiting
-  if (ks.kick) integrate_free(nc);
+  // (after this barrier every chunk is evaluated) the chunks still waiting: this thread's, then
+  // any that another thread has not reached yet
+#pragma omp barrier
+  if (ks.kick) {
+    const std::size_t all = ks.begin[nc];
+    integrate_free(all);
+    for (std::size_t k = 0; k < all; ++k) kick(ks.order[k]);
+  }
   }
 }
 
@@ -895,8 +930,21 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
       c.kick.own = chunk_own_.data();
     }
   }
+  // the chunks' takers: round robin at first (or when the chunks or the team change), then
+  // the last step's
+  const int team = static_cast<int>(threads::team_size());
+  if (chunk_thread_.size() != c.chunks || chunk_team_ != team) {
+    chunk_thread_.resize(c.chunks);
+    for (std::size_t k = 0; k < c.chunks; ++k) chunk_thread_[k] = static_cast<int>(k % static_cast<std::size_t>(team));
+    chunk_team_ = team;
+  }
+  chunk_thread_next_ = chunk_thread_;
+  chunk_taken_.assign(c.chunks, 0);
+  chunk_kicked_.assign(c.chunks, 0);
+  c.affinity = {chunk_thread_.data(), chunk_thread_next_.data(), chunk_taken_.data(), chunk_kicked_.data()};
   static constexpr auto kLoops = force_loops(std::make_index_sequence<kNumContactLaws>{});
   kLoops[static_cast<std::size_t>(cfg_.rolling)][(energy ? 1 : 0) + (exact ? 2 : 0)](c);
+  chunk_thread_.swap(chunk_thread_next_);
 }
 
 } // namespace rubble

@@ -442,6 +442,9 @@ private:
   std::vector<unsigned char> chunk_done_; ///< the force loop's evaluated chunks (with a chunk kick)
   std::vector<Vec3> force_scratch_;       ///< the force loop's per-thread chunk sums (forces.cpp, KickSchedule)
   std::vector<unsigned char> chunk_own_;  ///< chunks integrated from their thread's scratch
+  std::vector<int> chunk_thread_, chunk_thread_next_; ///< the thread that took each chunk in the last step, and in this one (forces.cpp, ChunkAffinity)
+  std::vector<unsigned char> chunk_taken_, chunk_kicked_; ///< this step's taken and integrated chunks
+  int chunk_team_ = 0;                                ///< the team size chunk_thread_ is for
   void step(bool fuse_next);
   double time_ = 0;
   std::size_t steps_ = 0;
