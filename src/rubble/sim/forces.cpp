@@ -532,8 +532,9 @@ template <class Law, bool Energy, class Flush>
       __builtin_prefetch(xs + j, 1);
       __builtin_prefetch(reinterpret_cast<const char*>(xs + j) + 64, 1);
     }
-    // and its spring, which the tile or the apart pairs' clearing reads
+    // and its springs, which the tile or the apart pairs' clearing reads
     __builtin_prefetch(pairs.shear + kl);
+    if constexpr (Law::rolling::has_history) __builtin_prefetch(pairs.roll + kl);
     const bool cross_chunk = j < first || j >= end;
     const bool touching = spheres_overlap(xi, bodies.x[j], ri, bodies.r[j]);
     const ListOffset my_slot = cross_chunk ? sl : PairTile::kInChunk;
