@@ -939,7 +939,7 @@ void Simulation::compute_forces(bool advance, ForceParts which, const ChunkKick*
     for (std::size_t k = 0; k < c.chunks; ++k) chunk_thread_[k] = static_cast<int>(k % static_cast<std::size_t>(team));
     chunk_team_ = team;
   }
-  chunk_thread_next_ = chunk_thread_;
+  chunk_thread_next_.resize(c.chunks); // (every chunk is taken once in the loop, which writes its taker here)
   chunk_taken_.assign(c.chunks, 0);
   chunk_kicked_.assign(c.chunks, 0);
   c.affinity = {chunk_thread_.data(), chunk_thread_next_.data(), chunk_taken_.data(), chunk_kicked_.data()};
