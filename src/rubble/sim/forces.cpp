@@ -178,6 +178,11 @@ struct ChunkAffinity {
   unsigned char* kicked = nullptr;
 };
 
+/// Sets one of ChunkAffinity's flags: true for the one thread that set it first.
+inline bool claim(unsigned char& flag) {
+  return std::atomic_ref<unsigned char>(flag).exchange(1, std::memory_order_relaxed) == 0;
+}
+
 /// Everything, as compute_forces gathers it.
 struct ForceContext {
   std::size_t n = 0, chunk_size = 0, chunks = 0;
@@ -699,7 +704,7 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   // from its scratch (ks.own)
   auto kick = [&](Index cc) {
     if (ks.own && ks.own[cc]) return;
-    if (std::atomic_ref<unsigned char>(aff.kicked[cc]).exchange(1, std::memory_order_relaxed) == 0) (*ks.kick)(cc);
+    if (claim(aff.kicked[cc])) (*ks.kick)(cc);
   };
   // integrates the free chunks among release_order's first `limit` that this thread evaluated.
   // `limit` comes from this thread's own critical section, after which the writes of every
@@ -721,12 +726,11 @@ template <class Law, bool Energy, bool Exact> void force_loop(const ForceContext
   // not in the chunk loop, where its initializers cost a 2 KB memset a chunk)
   Collected<Exact> accq[kTile];
   std::size_t mine_from = 0, rest_below = nc; // this thread's next own chunk, and the others' top
-  auto take = [&](std::size_t k) { return std::atomic_ref<unsigned char>(aff.taken[k]).exchange(1, std::memory_order_relaxed) == 0; };
   auto next_chunk = [&]() -> std::size_t {
     for (; mine_from < nc; ++mine_from)
-      if (aff.last[mine_from] == me && take(mine_from)) return mine_from++;
+      if (aff.last[mine_from] == me && claim(aff.taken[mine_from])) return mine_from++;
     while (rest_below > 0)
-      if (take(--rest_below)) return rest_below;
+      if (claim(aff.taken[--rest_below])) return rest_below;
     return nc;
   };
   for (std::size_t chunk = next_chunk(); chunk < nc; chunk = next_chunk()) {
