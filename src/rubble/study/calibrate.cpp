@@ -573,9 +573,11 @@ public:
       const Evaluation& e = evals[k];
       if (e.failed) continue;
       csv += fmt::format("{},{}", k, e.phase);
-      for (double v : e.theta) csv += "," + num17(v);
-      csv += "," + num17(e.objective) + "," + num17(e.objective_sd);
-      for (std::size_t q = 0; q < e.y_mean.size(); ++q) csv += "," + num17(e.y_mean[q]) + "," + num17(e.y_sd[q]);
+      // append(), not "," + s: GCC 12 warns falsely (-Wrestrict) on a literal plus a temporary
+      for (double v : e.theta) csv.append(",").append(num17(v));
+      csv.append(",").append(num17(e.objective)).append(",").append(num17(e.objective_sd));
+      for (std::size_t q = 0; q < e.y_mean.size(); ++q)
+        csv.append(",").append(num17(e.y_mean[q])).append(",").append(num17(e.y_sd[q]));
       csv += "\n";
     }
     write_file_atomic((out_ / "evaluations.csv").string(), csv);

@@ -361,9 +361,10 @@ void ScenarioRun::write_tables() const {
                       csv_num(r.kinetic), r.contacts, r.wall_contacts, r.builds, r.feed_short, r.breakage_events,
                       r.damage_events, csv_num(r.fines_mass), csv_num(r.breakage_energy));
     ts += fmt::format(",{},{},{},{}", csv_num(r.elastic), csv_num(r.dissipated), csv_num(r.drive), csv_num(r.replaced));
-    for (std::size_t c = 0; c < pc; ++c) ts += "," + csv_num(part_rows_[q * pc + c]);
+    // append(), not "," + s: GCC 12 warns falsely (-Wrestrict) on a literal plus a temporary
+    for (std::size_t c = 0; c < pc; ++c) ts.append(",").append(csv_num(part_rows_[q * pc + c]));
     const std::size_t mc = rows_.empty() ? 0 : measure_rows_.size() / rows_.size();
-    for (std::size_t c = 0; c < mc; ++c) ts += "," + csv_num(measure_rows_[q * mc + c]);
+    for (std::size_t c = 0; c < mc; ++c) ts.append(",").append(csv_num(measure_rows_[q * mc + c]));
     ts += "\n";
   }
   write_file_atomic(path("timeseries.csv"), ts);
