@@ -7,7 +7,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
+#include <tuple>
+#include <vector>
 
 #include <fmt/format.h>
 #include <sys/resource.h>
@@ -118,11 +121,27 @@ std::string drum_state(const Simulation& sim, const Box& mesh) {
                      outside);
 }
 
+/// --write: the final state, by id when distributed (every rank's particles, gathered), else in
+/// store order; rank 0 writes it, whole or not at all.
+void write_state(const Simulation& sim, const BenchOptions& o, const Box& box) {
+  const auto [lo, hi] = box;
+  std::string text = fmt::format("# id x y z radius (SI, metres); box {} {} {} {} {} {}; written by rubble bench {} "
+                                 "after {} steps\n", lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, o.kind, sim.steps());
+  std::optional<ParticleStore> keep;
+  const ParticleStore& ps = sim.output_particles(keep);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", ps.id()[i], ps.x()[i].x, ps.x()[i].y, ps.x()[i].z,
+                        ps.radius()[i]);
+  if (Comm::world().root()) write_file_atomic(o.write, text);
+}
+
+int warmup_steps(const BenchOptions& o) { return o.warmup >= 0 ? o.warmup : (o.kind == "drum" ? 0 : 10); }
+
 /// Warm-up, the timed loop and the report, the same for every case. `state` (optional)
 /// prints a line on the case's state, every `o.every` steps and at the end.
 int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, const Box& box,
               const std::string& setting, const std::function<std::string(const Simulation&)>& state) {
-  const int warmup = o.warmup >= 0 ? o.warmup : (o.kind == "drum" ? 0 : 10);
+  const int warmup = warmup_steps(o);
   sim.run(static_cast<std::size_t>(warmup));
   Comm::world().barrier(); // the ranks start the timed steps together
   const std::size_t builds0 = sim.neighbors().stats().builds, wall_builds0 = sim.neighbors().stats().wall_builds;
@@ -187,29 +206,24 @@ int timed_run(Simulation& sim, const BenchOptions& o, int threads, double rss0, 
                   static_cast<double>(sim.bytes()) / n_local, static_cast<double>(sim.particles().bytes()) / n_local,
                   static_cast<double>(sim.neighbors().bytes()) / n_local, peak_rss_bytes() / (1 << 20),
                   (peak_rss_bytes() - rss0) / n_local));
-  if (!o.write.empty()) {
-    // by id when distributed (every rank's particles, gathered); else in store order
-    const auto [lo, hi] = box;
-    std::string text = fmt::format("# id x y z radius (SI, metres); box {} {} {} {} {} {}; written by rubble bench {} "
-                                   "after {} steps\n", lo.x, hi.x, lo.y, hi.y, lo.z, hi.z, o.kind, sim.steps());
-    std::optional<ParticleStore> keep;
-    const ParticleStore& ps = sim.output_particles(keep);
-    for (std::size_t i = 0; i < ps.size(); ++i)
-      text += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g}\n", ps.id()[i], ps.x()[i].x, ps.x()[i].y, ps.x()[i].z,
-                          ps.radius()[i]);
-    if (root) write_file_atomic(o.write, text); // no half-written file on failure
-  }
+  if (!o.write.empty()) write_state(sim, o, box);
   say(fmt::format("rubble {} N={} {}threads={} steps={} wall_s={:.3f} PS/s={:.4g}\n", o.kind, sim.live_particles(),
                   sim.distributed() ? fmt::format("ranks={} ", Comm::world().size()) : std::string(), threads, o.steps,
                   wall, n * o.steps / wall));
   return 0;
 }
 
-} // namespace
+/// One case, made and set up: the simulation, the box of its file (or the drum's mesh), the
+/// report's setting and the drum's state line.
+struct BenchCase {
+  std::unique_ptr<Simulation> sim;
+  Box box;
+  std::string setting;
+  std::function<std::string(const Simulation&)> state;
+};
 
-int run_bench(const BenchOptions& o) {
-  const int threads = set_threads(o.threads);
-  const double rss0 = peak_rss_bytes();
+/// `option` names the model's option in messages (--rolling or --against).
+BenchCase make_case(const BenchOptions& o, const std::string& rolling, const std::string& option) {
   // both cases: d = 2 mm, rho 2500, E 1e7, nu 0.3, e 0.5, mu_s 0.5, mu_r 0.1 (cdt_*/epsd2),
   // walls of the same material; dt 1e-5 s, skin 0.4 mm, gravity 9.81 along -z
   MaterialTable mats;
@@ -221,27 +235,94 @@ int run_bench(const BenchOptions& o) {
   cfg.gravity = {0, 0, -9.81};
   cfg.exact_sums = o.exact_sums;
   if (o.chunk > 0) cfg.chunk_size = o.chunk;
-  if (std::string why; !parse_rolling_model(o.rolling, cfg.rolling, &why)) throw InputError("--rolling: " + why);
-  Simulation sim(std::move(mats), cfg);
+  if (std::string why; !parse_rolling_model(rolling, cfg.rolling, &why)) throw InputError(option + ": " + why);
+  BenchCase c;
+  c.sim = std::make_unique<Simulation>(std::move(mats), cfg);
+  Simulation& sim = *c.sim;
   std::optional<Box> file_box;
   load_xyz(sim, o.file, "bench", &file_box);
   // under an MPI launcher (mpirun -np R, R = 1 included): the domain split over the ranks, with
   // exact sums, so that the final state is bitwise the same for every R
   if (Comm::mpi_active()) sim.distribute(Comm::world());
-  Box box;
-  std::string setting;
-  std::function<std::string(const Simulation&)> state;
   if (o.kind == "drum") {
     std::string path;
     const Box mesh = add_drum(sim, o, path);
-    box = file_box ? *file_box : mesh;
-    setting = fmt::format("mesh {} ({} triangles) at 30 rpm, ", path, sim.walls().size());
-    state = [mesh](const Simulation& s) { return drum_state(s, mesh); };
+    c.box = file_box ? *file_box : mesh;
+    c.setting = fmt::format("mesh {} ({} triangles) at 30 rpm, ", path, sim.walls().size());
+    c.state = [mesh](const Simulation& s) { return drum_state(s, mesh); };
   } else {
-    box = add_bed_walls(sim, o, file_box);
+    c.box = add_bed_walls(sim, o, file_box);
   }
   sim.setup();
-  return timed_run(sim, o, threads, rss0, box, setting, state);
+  return c;
+}
+
+/// --against: the case with the two rolling models side by side in this process. After the
+/// warm-up of both, their timed steps take turns in blocks of --block steps, A then B, then B
+/// then A in the next round, so that a machine whose speed drifts (docs/benchmarks.md) slows
+/// a round's two blocks alike: the cost of B over A, t_B / t_A - 1 a round, is then read from
+/// the median of the rounds. Each simulation keeps its own state, so each one's results are
+/// those of a run alone (--write writes A's; tested).
+int paired_run(BenchCase& a, BenchCase& b, const BenchOptions& o, int threads) {
+  const auto warmup = static_cast<std::size_t>(warmup_steps(o));
+  a.sim->run(warmup);
+  b.sim->run(warmup);
+  using Clock = std::chrono::steady_clock;
+  auto timed = [](Simulation& sim, std::size_t steps) {
+    const auto t0 = Clock::now();
+    sim.run(steps);
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  std::vector<double> cost;
+  double wall_a = 0, wall_b = 0;
+  for (int done = 0, k = 0; done < o.steps; ++k) {
+    const auto s = static_cast<std::size_t>(std::min(o.block, o.steps - done));
+    double ta = 0, tb = 0;
+    if (k % 2 == 0) {
+      ta = timed(*a.sim, s);
+      tb = timed(*b.sim, s);
+    } else {
+      tb = timed(*b.sim, s);
+      ta = timed(*a.sim, s);
+    }
+    wall_a += ta;
+    wall_b += tb;
+    cost.push_back(tb / ta - 1);
+    done += static_cast<int>(s);
+  }
+  std::vector<double> sorted = cost;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t r = sorted.size();
+  const double median = r % 2 ? sorted[r / 2] : 0.5 * (sorted[r / 2 - 1] + sorted[r / 2]);
+  fmt::print("# {}: {} particles, rolling {} (A) against {} (B), {} untimed steps each, then {} rounds of {} timed "
+             "steps of each, in alternating order\n",
+             o.file, a.sim->live_particles(), o.rolling, o.against, warmup, r, o.block);
+  fmt::print("# paired: cost of {} over {}: {:.1f} % (median of the rounds), {:.1f} % (whole runs); rounds {:.1f} "
+             "to {:.1f} %\n",
+             o.against, o.rolling, 100 * median, 100 * (wall_b / wall_a - 1), 100 * sorted.front(), 100 * sorted.back());
+  if (!o.write.empty()) write_state(*a.sim, o, a.box);
+  for (const auto& [c, wall, name] : {std::tuple{&a, wall_a, o.rolling}, std::tuple{&b, wall_b, o.against}})
+    fmt::print("rubble {} N={} threads={} steps={} wall_s={:.3f} PS/s={:.4g} rolling={}\n", o.kind,
+               c->sim->live_particles(), threads, o.steps, wall,
+               static_cast<double>(c->sim->live_particles()) * o.steps / wall, name);
+  return 0;
+}
+
+} // namespace
+
+int run_bench(const BenchOptions& o) {
+  if (!o.against.empty()) {
+    if (Comm::mpi_active()) throw InputError("--against: the paired run is for one process (it was started under MPI)");
+    if (o.every > 0) throw InputError("--against: --every is for one model's run; leave it out");
+  }
+  const int threads = set_threads(o.threads);
+  const double rss0 = peak_rss_bytes();
+  BenchCase a = make_case(o, o.rolling, "--rolling");
+  if (!o.against.empty()) {
+    BenchCase b = make_case(o, o.against, "--against");
+    return paired_run(a, b, o, threads);
+  }
+  return timed_run(*a.sim, o, threads, rss0, a.box, a.setting, a.state);
 }
 
 } // namespace rubble::app

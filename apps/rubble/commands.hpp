@@ -27,6 +27,10 @@ struct BenchOptions {
   double dt = 1e-5;
   bool exact_sums = false; ///< SimConfig::exact_sums
   std::size_t chunk = 0;   ///< SimConfig::chunk_size (0: its default)
+  /// a second rolling model: the same case run with it too, in this process, the two taking
+  /// turns in blocks of `block` timed steps; the report gives the cost of one over the other
+  std::string against;
+  int block = 200;
 };
 int run_bench(const BenchOptions& o);
 

@@ -173,7 +173,13 @@ int main(int argc, char** argv) {
       ->check(integer_at_least(0));
   b->add_option("--rolling", bench.rolling, "rolling friction: off | cdt_edem | cdt_liggghts | cdt_relative | epsd2")
       ->check(CLI::IsMember({"off", "cdt", "cdt_edem", "cdt_liggghts", "cdt_relative", "epsd", "epsd2"}));
-  b->add_option("--write", bench.write, "write the final state (id x y z radius) to this file");
+  b->add_option("--write", bench.write, "write the final state (id x y z radius) to this file (with --against: A's)");
+  b->add_option("--against", bench.against,
+                "a second rolling model B: both run in this process, taking turns in blocks of --block timed "
+                "steps, and the report gives the cost of B over --rolling (A)")
+      ->check(CLI::IsMember({"off", "cdt", "cdt_edem", "cdt_liggghts", "cdt_relative", "epsd", "epsd2"}));
+  b->add_option("--block", bench.block, "with --against: timed steps a block (default 200)")
+      ->check(integer_at_least(1));
   b->add_flag("--exact-sums", bench.exact_sums, "order-independent fixed-point sums (contact.exact_sums)");
   b->add_option("--chunk", bench.chunk, "particles per force chunk (default 2048; results depend on it, not on threads)")
       ->check(CLI::PositiveNumber);

@@ -10,6 +10,7 @@ add_executable(test_regression
   test_mass_balance.cpp
   test_examples.cpp
   test_psd_cli.cpp
+  test_bench_cli.cpp
   test_vtk_output.cpp
   test_breakage_run.cpp
   test_breakage_mass.cpp
