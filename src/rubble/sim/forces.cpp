@@ -224,9 +224,13 @@ constexpr int kPrefetchPairs = 16;
 struct alignas(64) PairTile {
   // inputs: the pair and its list entry
   // (one entry more: the first pass writes every listed pair before it knows whether it stays)
-  Index ii[kTile + 1], jj[kTile + 1];
+  // (64-bit, though particle indices and list offsets are 32-bit: with a 32-bit column read in
+  // the law's loop GCC vectorizes it 16 lanes at a time, two registers for every double, and
+  // the epsd2 tile spilled 760 times to the stack against 147 with these; docs/benchmarks.md)
+  std::uint64_t ii[kTile + 1], jj[kTile + 1];
   int lq[kTile + 1]; ///< the lane's particle: its index in pi below
-  ListOffset kk[kTile + 1];
+  std::uint64_t kk[kTile + 1];
+  std::uint64_t pk[kTile]; ///< the pair's entry of the parameter table (tables that are not uniform)
   // outputs of the law, one lane each (structure of arrays, so the lanes are vectors)
   double fx[kTile], fy[kTile], fz[kTile];    ///< force on i
   double tix[kTile], tiy[kTile], tiz[kTile]; ///< torque on i
@@ -320,16 +324,19 @@ template <class Law, bool Energy, bool Advance, bool Young, bool Audit, bool Uni
   step.advance = Advance;
   const int n = t.n;
   const PairParams p0 = table.p[0];
+  // the materials' 32-bit ids in a loop of their own, for the reason given at PairTile::ii
+  if constexpr (!Uniform)
+    for (int l = 0; l < n; ++l) t.pk[l] = std::uint64_t{bodies.mat[t.ii[l]]} * table.nm + bodies.mat[t.jj[l]];
 #pragma GCC ivdep
   for (int l = 0; l < n; ++l) {
-    const Index i = t.ii[l], j = t.jj[l];
-    const ListOffset k = t.kk[l];
+    const std::uint64_t i = t.ii[l], j = t.jj[l];
+    const std::uint64_t k = t.kk[l];
     const Vec3 xi = load(bodies.x, i), xj = load(bodies.x, j);
     const Vec3 d = xj - xi;
     ContactGeometry g;
     touching_sphere_geometry(d, norm2(d), load(bodies.v, i), load(bodies.v, j), load(bodies.w, i), load(bodies.w, j),
                              bodies.r[i], bodies.r[j], bodies.m[i], bodies.m[j], g);
-    const PairParams& pp = Uniform ? p0 : table.row(bodies.mat[i])[bodies.mat[j]];
+    const PairParams& pp = Uniform ? p0 : table.p[t.pk[l]];
     Vec3 shear = load(pairs.shear, k);
     Vec3 roll = kRollHistory ? load(pairs.roll, k) : Vec3{};
     ContactForces cfo = Law::eval(pp, g, step, LawHistory{&shear, kRollHistory ? &roll : nullptr});
