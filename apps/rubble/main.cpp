@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -171,13 +172,16 @@ int main(int argc, char** argv) {
   b->add_option("--mesh", bench.mesh, "drum: the drum STL (default: shared/bench/liggghts/drum.stl)");
   b->add_option("--every", bench.every, "drum: print the drum's state every N timed steps (timed with them)")
       ->check(integer_at_least(0));
+  // the names --rolling and --against take ("cdt" is let through, so that its refusal can say
+  // which of the three to write)
+  const std::vector<std::string> rolling_names{"off", "cdt", "cdt_edem", "cdt_liggghts", "cdt_relative", "epsd", "epsd2"};
   b->add_option("--rolling", bench.rolling, "rolling friction: off | cdt_edem | cdt_liggghts | cdt_relative | epsd2")
-      ->check(CLI::IsMember({"off", "cdt", "cdt_edem", "cdt_liggghts", "cdt_relative", "epsd", "epsd2"}));
+      ->check(CLI::IsMember(rolling_names));
   b->add_option("--write", bench.write, "write the final state (id x y z radius) to this file (with --against: A's)");
   b->add_option("--against", bench.against,
                 "a second rolling model B: both run in this process, taking turns in blocks of --block timed "
                 "steps, and the report gives the cost of B over --rolling (A)")
-      ->check(CLI::IsMember({"off", "cdt", "cdt_edem", "cdt_liggghts", "cdt_relative", "epsd", "epsd2"}));
+      ->check(CLI::IsMember(rolling_names));
   b->add_option("--block", bench.block, "with --against: timed steps a block (default 200)")
       ->check(integer_at_least(1));
   b->add_flag("--exact-sums", bench.exact_sums, "order-independent fixed-point sums (contact.exact_sums)");
